@@ -1,0 +1,27 @@
+"""Test configuration: Qt runs offscreen; shared fixtures."""
+import os
+import sys
+from pathlib import Path
+
+os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
+
+import pytest  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _find_reference() -> Path:
+    for base in (ROOT.parent / "shared" / "reference", ROOT / "tests" / "data" / "reference"):
+        if base.is_dir():
+            return base
+    return ROOT.parent / "shared" / "reference"
+
+
+REFERENCE = _find_reference()
+
+
+@pytest.fixture(scope="session")
+def reference_dir() -> Path:
+    if not REFERENCE.is_dir():
+        pytest.skip("shared/reference fixtures not found")
+    return REFERENCE

@@ -1,0 +1,593 @@
+"""Fiber types, general parameters and the fiber-type database (SPEC 1).
+
+A :class:`FiberType` holds the coefficients of one fiber type under their
+original names (``FL_omega``, ``Vmax``, ``Tf1`` ...).  Time constants are in
+milliseconds, as stored in the original databases.  The rescaling rules of
+SPEC 1.3 live here as methods; the validation rules of SPEC 1.4 as
+:func:`check_entry` (at entry) and :meth:`FiberType.check_for_model` (at
+model building).
+"""
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass, field, fields
+
+from .errors import ValidationError
+
+# ---------------------------------------------------------------------------
+# Field tables
+# ---------------------------------------------------------------------------
+
+#: (attribute, original .mat name, unit, description) in the original file order.
+FIBER_FIELDS: list[tuple[str, str, str, str]] = [
+    ("name", "Fiber_Type_Name", "", "unique name of the fiber type"),
+    ("recruitment_rank", "Recruitment_Rank", "", "lower ranks are recruited first"),
+    ("f05", "F0_5", "pps", "firing rate giving half of tetanic force at L0"),
+    ("fmax", "Fmax", "f0.5", "firing rate at full activation"),
+    ("fmin", "Fmin", "f0.5", "firing rate at recruitment"),
+    ("comments", "Comments", "", "free text"),
+    ("FL_omega", "FL_omega", "", "force-length width"),
+    ("FL_beta", "FL_beta", "", "force-length skewness"),
+    ("FL_rho", "FL_rho", "", "force-length roundness"),
+    ("Vmax", "Vmax", "L0/s", "maximal shortening velocity (negative)"),
+    ("cV0", "cV0", "", "force-velocity, concentric"),
+    ("cV1", "cV1", "", "force-velocity, concentric length term"),
+    ("aV0", "aV0", "", "force-velocity, eccentric"),
+    ("aV1", "aV1", "", "force-velocity, eccentric length term"),
+    ("aV2", "aV2", "", "force-velocity, eccentric length^2 term"),
+    ("bV", "bV", "L0/s", "force-velocity, eccentric curvature"),
+    ("af", "af", "", "activation-frequency scale"),
+    ("nf0", "nf0", "", "activation-frequency exponent"),
+    ("nf1", "nf1", "", "activation-frequency length dependence"),
+    ("TL", "TL", "ms", "effective-length delay (Brown & Cheng)"),
+    ("Tf1", "Tf1", "ms", "rise time, length term"),
+    ("Tf2", "Tf2", "ms", "rise time, frequency term"),
+    ("Tf3", "Tf3", "ms", "fall time"),
+    ("Tf4", "Tf4", "ms", "fall time, activation term"),
+    ("aS1", "aS1", "", "sag level at low firing"),
+    ("aS2", "aS2", "", "sag level at high firing"),
+    ("TS", "TS", "ms", "sag time constant"),
+    ("cY", "cY", "", "yield amount (0 = no yield)"),
+    ("VY", "VY", "L0/s", "yield velocity"),
+    ("TY", "TY", "ms", "yield time constant"),
+    ("v05", "V0_5", "L0/s", "shortening velocity halving tetanic force (derived)"),
+    ("ch0", "ch0", "", "energy rate constant (stored, unused)"),
+    ("ch1", "ch1", "", "energy rate constant (stored, unused)"),
+    ("ch2", "ch2", "", "energy rate constant (stored, unused)"),
+    ("ch3", "ch3", "", "energy rate constant (stored, unused)"),
+]
+
+#: Attribute names of all numeric fields of a fiber type.
+NUMERIC_FIELDS: list[str] = [a for a, *_ in FIBER_FIELDS if a not in ("name", "comments")]
+#: Original name -> attribute, and back.
+ORIGINAL_TO_ATTR = {orig: attr for attr, orig, *_ in FIBER_FIELDS}
+ATTR_TO_ORIGINAL = {attr: orig for attr, orig, *_ in FIBER_FIELDS}
+FIELD_UNITS = {attr: unit for attr, _o, unit, _d in FIBER_FIELDS}
+FIELD_DESCRIPTIONS = {attr: d for attr, _o, _u, d in FIBER_FIELDS}
+#: Label shown to users (the manual's names).
+FIELD_LABELS = {a: a for a in ATTR_TO_ORIGINAL}
+FIELD_LABELS.update({"name": "Name", "recruitment_rank": "Recruitment rank", "f05": "f0.5",
+                     "fmax": "Fmax", "fmin": "Fmin", "v05": "V0.5", "comments": "Comments"})
+
+#: Coefficients grouped by curve, for the coefficient editor.
+COEFFICIENT_GROUPS: list[tuple[str, list[str]]] = [
+    ("Force-length", ["FL_omega", "FL_beta", "FL_rho"]),
+    ("Force-velocity", ["Vmax", "cV0", "cV1", "aV0", "aV1", "aV2", "bV"]),
+    ("Activation-frequency", ["af", "nf0", "nf1"]),
+    ("Effective length", ["TL"]),
+    ("Rise and fall", ["Tf1", "Tf2", "Tf3", "Tf4"]),
+    ("Sag", ["aS1", "aS2", "TS"]),
+    ("Yield", ["cY", "VY", "TY"]),
+    ("Energy constants", ["ch0", "ch1", "ch2", "ch3"]),
+]
+
+#: (attribute, original name, unit, description, default) of the general parameters.
+GENERAL_FIELDS: list[tuple[str, str, str, str, float]] = [
+    ("sarcomere_length", "Sarcomere_Length", "um", "optimal sarcomere length", 2.4),
+    ("specific_tension", "Specific_Tension", "N/cm^2", "specific tension", 31.8),
+    ("viscosity", "Viscosity", "F0 s/L0", "viscosity eta", 0.01),
+    ("c1", "c1", "", "PE1 scale", 23.0),
+    ("k1", "k1", "", "PE1 curvature", 0.046),
+    ("Lr1", "Lr1", "L0", "PE1 rest length (of Lmax)", 1.17),
+    ("c2", "c2", "", "PE2 scale", -0.02),
+    ("k2", "k2", "", "PE2 curvature", -18.7),
+    ("Lr2", "Lr2", "L0", "PE2 rest length", 0.79),
+    ("cT", "cT", "", "tendon scale", 27.8),
+    ("kT", "kT", "", "tendon curvature", 0.0047),
+    ("LrT", "LrT", "L0T", "tendon rest length", 0.964),
+]
+GENERAL_NUMERIC = [a for a, *_ in GENERAL_FIELDS]
+GENERAL_DEFAULTS = {a: d for a, _o, _u, _d, d in GENERAL_FIELDS}
+GENERAL_ORIGINAL = {a: o for a, o, *_ in GENERAL_FIELDS}
+GENERAL_UNITS = {a: u for a, _o, u, *_ in GENERAL_FIELDS}
+GENERAL_DESCRIPTIONS = {a: d for a, _o, _u, d, _x in GENERAL_FIELDS}
+
+TIME_CONSTANTS = ("Tf1", "Tf2", "Tf3", "Tf4")
+F05_SCALES = ("time-constants", "time-constants-and-v05", "none")
+
+
+def _finite_number(owner: str, field_: str, value) -> float:
+    """Convert *value* to a finite float or raise :class:`ValidationError`."""
+    if isinstance(value, bool):
+        raise ValidationError(owner, field_, value, "must be a number")
+    if isinstance(value, str):
+        try:
+            value = float(value.strip())
+        except ValueError:
+            raise ValidationError(owner, field_, value, "must be a number") from None
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ValidationError(owner, field_, value, "must be a number") from None
+    if not math.isfinite(x):
+        raise ValidationError(owner, field_, value, "must be a finite number")
+    return x
+
+
+# ---------------------------------------------------------------------------
+# Fiber type
+# ---------------------------------------------------------------------------
+
+@dataclass
+class FiberType:
+    """One fiber type: coefficients under their original names.
+
+    Time constants ``TL``, ``Tf1`` .. ``Tf4``, ``TS``, ``TY`` are in ms;
+    ``f05`` in pulses per second; ``v05`` and ``Vmax`` in L0/s (negative).
+    """
+
+    name: str = ""
+    recruitment_rank: float = 0.0
+    f05: float = 0.0
+    fmax: float = 2.0
+    fmin: float = 0.5
+    comments: str = ""
+    FL_omega: float = 0.0
+    FL_beta: float = 0.0
+    FL_rho: float = 0.0
+    Vmax: float = 0.0
+    cV0: float = 0.0
+    cV1: float = 0.0
+    aV0: float = 0.0
+    aV1: float = 0.0
+    aV2: float = 0.0
+    bV: float = 0.0
+    af: float = 0.0
+    nf0: float = 0.0
+    nf1: float = 0.0
+    TL: float = 0.0
+    Tf1: float = 0.0
+    Tf2: float = 0.0
+    Tf3: float = 0.0
+    Tf4: float = 0.0
+    aS1: float = 0.0
+    aS2: float = 0.0
+    TS: float = 0.0
+    cY: float = 0.0
+    VY: float = 0.0
+    TY: float = 0.0
+    v05: float = 0.0
+    ch0: float = 0.0
+    ch1: float = 0.0
+    ch2: float = 0.0
+    ch3: float = 0.0
+
+    def __repr__(self) -> str:
+        return (f"FiberType({self.name!r}, rank={self.recruitment_rank:g}, f05={self.f05:g} pps, "
+                f"V05={self.v05:.4g} L0/s, Vmax={self.Vmax:.4g}, Fmin={self.fmin:g}, Fmax={self.fmax:g})")
+
+    # -- state ----------------------------------------------------------------
+    def to_dict(self) -> dict:
+        """All fields, in the original order, as plain Python values."""
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "FiberType":
+        ft = cls()
+        for f in fields(cls):
+            if f.name in d:
+                v = d[f.name]
+                setattr(ft, f.name, str(v) if f.name in ("name", "comments") else float(v))
+        return ft
+
+    def copy(self) -> "FiberType":
+        return copy.copy(self)
+
+    @property
+    def has_sag(self) -> bool:
+        """Sag is encoded as aS1 != aS2."""
+        return self.aS1 != self.aS2
+
+    @property
+    def has_yield(self) -> bool:
+        """Yield is encoded as cY != 0."""
+        return self.cY != 0
+
+    def derived_v05(self) -> float:
+        """V0.5 = Vmax / (cV0 + cV1 + 2) (SPEC 1.1), in L0/s."""
+        den = self.cV0 + self.cV1 + 2.0
+        return self.Vmax / den if den != 0 else 0.0
+
+    @property
+    def label(self) -> str:
+        return f"fiber type {self.name!r}" if self.name else "unnamed fiber type"
+
+    # -- entry-tier edits -----------------------------------------------------
+    def set(self, attr: str, value) -> None:
+        """Set one field with the entry rules of SPEC 1.4.
+
+        ``v05`` and ``f05`` set this way do **not** rescale (use
+        :meth:`set_v05` / :meth:`set_f05`).  Setting ``Vmax``, ``cV0`` or
+        ``cV1`` recomputes ``v05``.
+        """
+        if attr == "name":
+            self.name = "" if value is None else str(value)
+            return
+        if attr == "comments":
+            self.comments = "" if value is None else str(value)
+            return
+        x = check_entry(self, attr, value)
+        setattr(self, attr, x)
+        if attr in ("Vmax", "cV0", "cV1"):
+            self.v05 = self.derived_v05()
+
+    # -- rescaling rules (SPEC 1.3) ------------------------------------------
+    def set_v05(self, value, scale_f05: bool = False) -> None:
+        """Change V0.5 and rescale Vmax, bV, ch0, ch3 in proportion.
+
+        Parameters
+        ----------
+        value : float
+            New V0.5 in L0/s.  A positive entry is a shortening velocity and is
+            negated; 0 is refused.
+        scale_f05 : bool
+            Also scale f0.5 by the same ratio and divide Tf1..Tf4 by it.
+        """
+        new = _finite_number(self.label, "V0.5", value)
+        if new == 0:
+            raise ValidationError(self.label, "V0.5", value, "must not be 0 (a shortening velocity, L0/s)")
+        new = -abs(new)
+        old = self.v05
+        if old == 0:
+            self.v05 = new
+            return
+        r = new / old
+        self._scale_velocity(r)
+        if scale_f05:
+            self.f05 *= r
+            for t in TIME_CONSTANTS:
+                setattr(self, t, getattr(self, t) / r)
+        self.v05 = new
+
+    def _scale_velocity(self, r: float) -> None:
+        self.Vmax *= r
+        self.bV *= r
+        self.ch0 *= r
+        self.ch3 *= r
+
+    def set_f05(self, value, scale: str = "time-constants") -> None:
+        """Change f0.5 (pps) with one of the three outcomes of SPEC 1.3.
+
+        Parameters
+        ----------
+        value : float
+            New f0.5 in pps, > 0.
+        scale : {"time-constants", "time-constants-and-v05", "none"}
+            ``"time-constants"``: Tf1..Tf4 /= r; ``"time-constants-and-v05"``:
+            also V0.5, Vmax, bV, ch0, ch3 *= r; ``"none"``: only f0.5 changes.
+        """
+        if scale not in F05_SCALES:
+            raise ValueError(f"scale must be one of {F05_SCALES}, not {scale!r}")
+        new = check_entry(self, "f05", value)
+        old = self.f05
+        if old != 0 and scale != "none":
+            r = new / old
+            for t in TIME_CONSTANTS:
+                setattr(self, t, getattr(self, t) / r)
+            if scale == "time-constants-and-v05":
+                if self.v05 != 0:
+                    self._scale_velocity(r)
+                    self.v05 *= r
+        self.f05 = new
+
+    def rescale_fl_for_sarcomere(self, sl_old: float, sl_new: float) -> None:
+        """Rescale FL_omega for a new optimal sarcomere length (SPEC 1.3)."""
+        self.FL_omega = rescaled_fl_omega(self.FL_omega, self.FL_beta, self.FL_rho, sl_old, sl_new)
+
+    # -- build-tier validation -----------------------------------------------
+    def check_for_model(self) -> None:
+        """Raise :class:`ValidationError` unless a model can be built (SPEC 1.4)."""
+        o = self.label
+        for a in NUMERIC_FIELDS:
+            v = getattr(self, a)
+            if not math.isfinite(v):
+                raise ValidationError(o, a, v, "must be a finite number")
+        rules = [
+            ("FL_omega", self.FL_omega > 0, "must be > 0"),
+            ("FL_beta", self.FL_beta > 0, "must be > 0"),
+            ("FL_rho", self.FL_rho > 0, "must be > 0"),
+            ("Vmax", self.Vmax < 0, "must be < 0 (a shortening velocity)"),
+            ("bV", self.bV > 0, "must be > 0"),
+            ("af", self.af > 0, "must be > 0"),
+            ("nf0", self.nf0 > 0, "must be > 0"),
+            ("f0.5", self.f05 > 0, "must be > 0"),
+            ("Fmin", 0 <= self.fmin < self.fmax, "must satisfy 0 <= Fmin < Fmax"),
+            ("Tf1", self.Tf1 >= 0, "must be >= 0"),
+            ("Tf2", self.Tf2 >= 0, "must be >= 0"),
+            ("Tf3", self.Tf3 > 0, "must be > 0"),
+            ("Tf4", self.Tf4 >= 0, "must be >= 0"),
+            ("TL", self.TL > 0, "must be > 0"),
+        ]
+        if self.has_sag:
+            rules.append(("TS", self.TS > 0, "must be > 0 when the type has sag (aS1 != aS2)"))
+        if self.has_yield:
+            rules.append(("VY", self.VY > 0, "must be > 0 when the type has yield (cY != 0)"))
+            rules.append(("TY", self.TY > 0, "must be > 0 when the type has yield (cY != 0)"))
+        for name, ok, rule in rules:
+            if not ok:
+                attr = {"f0.5": "f05", "Fmin": "fmin"}.get(name, name)
+                raise ValidationError(o, name, getattr(self, attr), rule)
+
+
+def check_entry(ft: FiberType, attr: str, value) -> float:
+    """Entry-tier check of one numeric fiber-type field; returns the float.
+
+    Raises
+    ------
+    ValidationError
+        Naming the fiber type, the field, the value and the rule.
+    """
+    label = FIELD_LABELS.get(attr, attr)
+    if attr not in NUMERIC_FIELDS:
+        raise KeyError(f"unknown fiber-type field {attr!r}")
+    x = _finite_number(ft.label, label, value)
+    if attr == "f05" and not x > 0:
+        raise ValidationError(ft.label, label, value, "must be > 0 pps")
+    if attr == "fmin" and not (0 <= x < ft.fmax):
+        raise ValidationError(ft.label, label, value, f"must satisfy 0 <= Fmin < Fmax (Fmax = {ft.fmax:g})")
+    if attr == "fmax" and not (x > ft.fmin and x > 0):
+        raise ValidationError(ft.label, label, value, f"must satisfy Fmax > Fmin (Fmin = {ft.fmin:g})")
+    if attr == "v05" and x == 0:
+        raise ValidationError(ft.label, label, value, "must not be 0")
+    return x
+
+
+# ---------------------------------------------------------------------------
+# Sarcomere-length rescaling of FL (SPEC 1.3)
+# ---------------------------------------------------------------------------
+
+def _len_a(sl: float) -> float:
+    thin = 0.5 * (sl - 0.1 - 0.17 / 2)
+    return 2 * thin + 0.1 - (1 - 0.9) / 0.28
+
+
+def _len_d(sl: float) -> float:
+    thin = 0.5 * (sl - 0.1 - 0.17 / 2)
+    return 2 * thin + 0.17 + 0.1 + (1 - 0.9) / 1.6
+
+
+def rescaled_fl_omega(omega: float, beta: float, rho: float, sl_old: float, sl_new: float) -> float:
+    """FL_omega for a new optimal sarcomere length, thick filament constant.
+
+    Parameters
+    ----------
+    omega, beta, rho : float
+        Force-length coefficients.
+    sl_old, sl_new : float
+        Old and new optimal sarcomere lengths, um.
+    """
+    if omega == 0 or beta == 0 or rho == 0 or sl_old == sl_new:
+        return omega
+    t = (-math.log(0.9)) ** (1.0 / rho)
+    L1 = (1 - omega * t) ** (1.0 / beta) if 1 - omega * t > 0 else 0.0
+    L2 = (1 + omega * t) ** (1.0 / beta)
+    dw_dL1 = -beta * L2 ** (beta - 1) / t
+    dw_dL2 = beta * L1 ** (beta - 1) / t if L1 > 0 else 0.0
+    dL1 = _len_a(sl_new) / sl_new - _len_a(sl_old) / sl_old
+    dL2 = _len_d(sl_new) / sl_new - _len_d(sl_old) / sl_old
+    return omega + 0.5 * (dw_dL1 * dL1 + dw_dL2 * dL2)
+
+
+# ---------------------------------------------------------------------------
+# General parameters
+# ---------------------------------------------------------------------------
+
+@dataclass
+class GeneralParameters:
+    """Database-wide parameters: sarcomere length (um), specific tension
+    (N/cm^2), viscosity, passive PE1/PE2 and tendon coefficients."""
+
+    sarcomere_length: float = 2.4
+    specific_tension: float = 31.8
+    viscosity: float = 0.01
+    c1: float = 23.0
+    k1: float = 0.046
+    Lr1: float = 1.17
+    c2: float = -0.02
+    k2: float = -18.7
+    Lr2: float = 0.79
+    cT: float = 27.8
+    kT: float = 0.0047
+    LrT: float = 0.964
+    comments: str = ""
+    version: str | None = None
+
+    def __repr__(self) -> str:
+        return (f"GeneralParameters(SL={self.sarcomere_length:g} um, ST={self.specific_tension:g} N/cm^2, "
+                f"eta={self.viscosity:g}, PE1=({self.c1:g}, {self.k1:g}, {self.Lr1:g}), "
+                f"PE2=({self.c2:g}, {self.k2:g}, {self.Lr2:g}), SE=({self.cT:g}, {self.kT:g}, {self.LrT:g}))")
+
+    def to_dict(self) -> dict:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "GeneralParameters":
+        g = cls()
+        for a in GENERAL_NUMERIC:
+            if a in d:
+                setattr(g, a, float(d[a]))
+        g.comments = str(d.get("comments", ""))
+        g.version = d.get("version")
+        return g
+
+    def set(self, attr: str, value) -> None:
+        """Set one parameter with the entry rules (sarcomere length does not
+        rescale here: use :meth:`FiberTypeDatabase.set_sarcomere_length`)."""
+        if attr == "comments":
+            self.comments = str(value)
+            return
+        setattr(self, attr, check_general_entry(attr, value))
+
+
+def check_general_entry(attr: str, value) -> float:
+    """Entry rules of the general parameters (SPEC 1.4)."""
+    if attr not in GENERAL_NUMERIC:
+        raise KeyError(f"unknown general parameter {attr!r}")
+    x = _finite_number("database", attr, value)
+    if attr in ("sarcomere_length", "specific_tension", "k1", "kT", "cT") and not x > 0:
+        raise ValidationError("database", attr, value, "must be > 0")
+    if attr == "viscosity" and not x >= 0:
+        raise ValidationError("database", attr, value, "must be >= 0")
+    return x
+
+
+# ---------------------------------------------------------------------------
+# Database
+# ---------------------------------------------------------------------------
+
+class FiberTypeDatabase:
+    """A list of fiber types, one set of general parameters and a comment.
+
+    Attributes
+    ----------
+    fiber_types : list of FiberType
+        In database order.
+    general : GeneralParameters
+    path : str or None
+        Where it was loaded from or last saved to.
+    load_report : list of str
+        What was filled in or converted while reading.
+    """
+
+    kind = "fiber-types"
+
+    def __init__(self, fiber_types=None, general=None, path=None):
+        self.fiber_types: list[FiberType] = list(fiber_types or [])
+        self.general: GeneralParameters = general or GeneralParameters()
+        self.path = path
+        self.load_report: list[str] = []
+
+    def __repr__(self) -> str:
+        names = ", ".join(repr(f.name) for f in self.fiber_types)
+        return f"FiberTypeDatabase([{names}], sarcomere_length={self.general.sarcomere_length:g} um)"
+
+    def __len__(self) -> int:
+        return len(self.fiber_types)
+
+    def __iter__(self):
+        return iter(self.fiber_types)
+
+    def __getitem__(self, key) -> FiberType:
+        if isinstance(key, int):
+            return self.fiber_types[key]
+        for ft in self.fiber_types:
+            if ft.name == key:
+                return ft
+        raise KeyError(f"no fiber type {key!r}; the database has {self.names()}")
+
+    def __contains__(self, name) -> bool:
+        return any(ft.name == name for ft in self.fiber_types)
+
+    def index(self, name: str) -> int:
+        for i, ft in enumerate(self.fiber_types):
+            if ft.name == name:
+                return i
+        raise KeyError(f"no fiber type {name!r}; the database has {self.names()}")
+
+    def names(self) -> list[str]:
+        return [ft.name for ft in self.fiber_types]
+
+    def ranked_names(self) -> list[str]:
+        """Named fiber types in recruitment-rank order (ties keep database order)."""
+        named = [ft for ft in self.fiber_types if ft.name]
+        return [ft.name for ft in sorted(named, key=lambda f: f.recruitment_rank)]
+
+    # -- state (for undo) -----------------------------------------------------
+    def get_state(self) -> dict:
+        return {"fiber_types": [ft.to_dict() for ft in self.fiber_types],
+                "general": self.general.to_dict()}
+
+    def set_state(self, state: dict) -> None:
+        self.fiber_types = [FiberType.from_dict(d) for d in state["fiber_types"]]
+        self.general = GeneralParameters.from_dict(state["general"])
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, FiberTypeDatabase) and self.get_state() == other.get_state()
+
+    def copy(self) -> "FiberTypeDatabase":
+        db = FiberTypeDatabase(path=self.path)
+        db.set_state(copy.deepcopy(self.get_state()))
+        return db
+
+    # -- edits -----------------------------------------------------------------
+    def unique_name(self, base: str) -> str:
+        """A name not used in this database, derived from *base*."""
+        base = base or "New"
+        if base not in self:
+            return base
+        i = 2
+        while f"{base} ({i})" in self:
+            i += 1
+        return f"{base} ({i})"
+
+    def add_copy(self, source: str | int | None = None, name: str | None = None) -> FiberType:
+        """Append a copy of fiber type *source* (default: the first, or a new
+        default type when the database is empty) under a new unique name."""
+        if self.fiber_types:
+            src = self[source] if source is not None else self.fiber_types[0]
+            ft = src.copy()
+        else:
+            ft = default_fiber_type()
+        ft.name = self.unique_name(name or ft.name or "New")
+        self.fiber_types.append(ft)
+        return ft
+
+    def set_sarcomere_length(self, value, rescale: bool = True) -> None:
+        """Change the optimal sarcomere length (um); with *rescale*, rescale
+        every fiber type's FL_omega and PE2 (Lr2 /= s, k2 *= s, s = new/old)."""
+        new = check_general_entry("sarcomere_length", value)
+        old = self.general.sarcomere_length
+        if rescale and old > 0 and new != old:
+            s = new / old
+            self.general.Lr2 /= s
+            self.general.k2 *= s
+            for ft in self.fiber_types:
+                ft.rescale_fl_for_sarcomere(old, new)
+        self.general.sarcomere_length = new
+
+    def check_names(self) -> None:
+        """Refuse duplicate names among named fiber types (SPEC 1.4)."""
+        seen, dup = set(), []
+        for n in self.names():
+            if n and n in seen and n not in dup:
+                dup.append(n)
+            seen.add(n)
+        if dup:
+            raise ValidationError("fiber-type database", "Fiber_Type_Name", dup,
+                                  "names must be unique among named fiber types")
+
+    def saved_fiber_types(self) -> list[FiberType]:
+        """The fiber types a save writes: named columns only."""
+        return [ft for ft in self.fiber_types if ft.name]
+
+    def save(self, path) -> None:
+        """Save atomically; the format follows the extension (.json or .mat)."""
+        from .io import save_fiber_types
+        save_fiber_types(self, path)
+        self.path = str(path)
+
+
+def default_fiber_type() -> FiberType:
+    """The original's empty fiber type: Fmin 0.5, Fmax 2, everything else 0."""
+    return FiberType()

@@ -1,0 +1,939 @@
+"""Compiled equations of the four recruitment strategies (SPEC sections 3, 4).
+
+Everything here works on flat numeric arrays (see ``spec.ModelSpec.arrays``):
+
+G  (float64[NG])        muscle-level constants, indices ``G_*`` below
+TP (float64[nt, NTP])   fiber-type coefficients (time constants in seconds)
+UT (int64[nu])          fiber-type index of each unit (rank order)
+UP (float64[nu])        unit PCSA (fraction of the whole muscle; P_i for lumped)
+UTHR (float64[nu])      unit recruitment threshold
+
+State vector layout (both integrators use the same one)::
+
+    y[0] L (L0)   y[1] V (L0/s)   y[2] Ueff (natural continuous only)
+    y[3 + i]      Y of fiber type i
+    y[3 + nt + 4 j + 0..3]   f_int, f_eff, S, Leff of unit j
+
+Two integrators share the helpers: ``ref_rhs``/``ref_jac`` (right-hand side and
+analytic Jacobian for scipy's Radau) and ``fast_run``/``fast_step`` (fixed-step
+semi-implicit scheme: unit filters advanced exactly with frozen time constants
+in two half steps (Strang splitting), the stiff (L, V) pair by an L-stable
+SDIRK2 with Newton on the 2x2 system).
+"""
+import math
+
+import numpy as np
+from numba import njit, prange
+
+# --- G indices -------------------------------------------------------------
+G_L0 = 0
+G_L0T = 1
+G_LMAX = 2
+G_F0 = 3
+G_MASS = 4
+G_C1 = 5
+G_K1 = 6
+G_LR1 = 7
+G_C2 = 8
+G_K2 = 9
+G_LR2 = 10
+G_CT = 11
+G_KT = 12
+G_LRT = 13
+G_ETA = 14
+G_UR = 15
+G_STRAT = 16
+G_KM = 17
+NG = 18
+
+# --- TP columns --------------------------------------------------------------
+T_OMEGA = 0
+T_BETA = 1
+T_RHO = 2
+T_VMAX = 3
+T_CV0 = 4
+T_CV1 = 5
+T_AV0 = 6
+T_AV1 = 7
+T_AV2 = 8
+T_BV = 9
+T_AF = 10
+T_NF0 = 11
+T_NF1 = 12
+T_TL = 13
+T_TF1 = 14
+T_TF2 = 15
+T_TF3 = 16
+T_TF4 = 17
+T_AS1 = 18
+T_AS2 = 19
+T_TS = 20
+T_CY = 21
+T_VY = 22
+T_TY = 23
+T_FMIN = 24
+T_FMAX = 25
+T_F05 = 26
+T_P = 27
+T_HASSAG = 28
+T_HASYIELD = 29
+T_THR = 30
+NTP = 31
+
+S_BC = 0   # natural-discrete-bc
+S_ND = 1   # natural-discrete
+S_NC = 2   # natural-continuous
+S_FES = 3  # intramuscular-fes
+
+LCLAMP_LO = 0.05    # curves of the contractile element use L clamped here
+LCLAMP_HI = 3.0
+NF_MIN = 1e-3
+TF_MIN = 1e-6
+U_OFF = 1e-300
+
+
+@njit(cache=True, inline='always')
+def softplus(x):
+    if x > 30.0:
+        return x + math.log1p(math.exp(-x))
+    if x < -700.0:
+        return 0.0
+    return math.log1p(math.exp(x))
+
+
+@njit(cache=True, inline='always')
+def sigmoid(x):
+    if x >= 0.0:
+        return 1.0 / (1.0 + math.exp(-x))
+    e = math.exp(max(x, -700.0))
+    return e / (1.0 + e)
+
+
+@njit(cache=True)
+def tendon(G, lmt, L):
+    """Fse (F0) and dFse/dL for musculotendon length lmt (cm)."""
+    lse = (lmt - G[G_L0] * L) / G[G_L0T]
+    x = (lse - G[G_LRT]) / G[G_KT]
+    f = G[G_CT] * G[G_KT] * softplus(x)
+    d = -G[G_CT] * sigmoid(x) * G[G_L0] / G[G_L0T]
+    return f, d
+
+
+@njit(cache=True)
+def pe1(G, L, V):
+    x = (L / G[G_LMAX] - G[G_LR1]) / G[G_K1]
+    f = G[G_C1] * G[G_K1] * softplus(x) + G[G_ETA] * V
+    d = G[G_C1] * sigmoid(x) / G[G_LMAX]
+    return f, d
+
+
+@njit(cache=True)
+def pe2(G, L):
+    arg = G[G_K2] * (L - G[G_LR2])
+    if arg > 700.0:
+        arg = 700.0
+    e = math.exp(arg)
+    f = G[G_C2] * (e - 1.0)
+    if f < 0.0:
+        d = G[G_C2] * G[G_K2] * e
+        if arg >= 700.0:
+            d = 0.0
+        return f, d
+    return 0.0, 0.0
+
+
+@njit(cache=True)
+def clampL(L):
+    if L < LCLAMP_LO:
+        return LCLAMP_LO, 0.0
+    if L > LCLAMP_HI:
+        return LCLAMP_HI, 0.0
+    return L, 1.0
+
+
+@njit(cache=True)
+def flfv(tp, Lc, dLc, V):
+    """FL*FV and its derivatives with respect to L and V."""
+    beta = tp[T_BETA]
+    om = tp[T_OMEGA]
+    rho = tp[T_RHO]
+    lb = Lc ** beta
+    w = (lb - 1.0) / om
+    aw = abs(w)
+    if aw > 0.0:
+        p = aw ** rho
+        fl = math.exp(-p)
+        dfl = -fl * rho * p / aw * (1.0 if w > 0 else -1.0) * beta * lb / Lc / om * dLc
+    else:
+        fl = 1.0
+        dfl = 0.0
+    vmax = tp[T_VMAX]
+    if V <= 0.0:
+        c = tp[T_CV0] + tp[T_CV1] * Lc
+        den = vmax + c * V
+        lim = -1e-3 * abs(vmax)
+        if den > lim:
+            den = lim
+            fv = (vmax - V) / den
+            dfvV = -1.0 / den
+            dfvL = 0.0
+        else:
+            fv = (vmax - V) / den
+            dfvV = (-den - (vmax - V) * c) / (den * den)
+            dfvL = -(vmax - V) * tp[T_CV1] * V / (den * den) * dLc
+    else:
+        bv = tp[T_BV]
+        a = tp[T_AV0] + tp[T_AV1] * Lc + tp[T_AV2] * Lc * Lc
+        num = bv - a * V
+        den = bv + V
+        fv = num / den
+        dfvV = (-a * den - num) / (den * den)
+        dfvL = -(tp[T_AV1] + 2.0 * tp[T_AV2] * Lc) * V / den * dLc
+    return fl * fv, dfl * fv + fl * dfvL, fl * dfvV
+
+
+@njit(cache=True)
+def activation_af(tp, fe, S, Y, Lx, dLx):
+    """Af and dAf/d(fe, S, Y, Lx); also 1 - Af computed without cancellation."""
+    nf = tp[T_NF0] + tp[T_NF1] * (1.0 / Lx - 1.0)
+    dnf = -tp[T_NF1] / (Lx * Lx) * dLx
+    if nf < NF_MIN:
+        nf = NF_MIN
+        dnf = 0.0
+    if fe <= 0.0 or S <= 0.0 or Y <= 0.0:
+        return 0.0, 1.0, 0.0, 0.0, 0.0, 0.0
+    z = Y * S * fe / (tp[T_AF] * nf)
+    lz = math.log(z)
+    arg = nf * lz
+    if arg > 700.0:
+        arg = 700.0
+    q = math.exp(arg)
+    om = math.exp(-q)
+    af = -math.expm1(-q)
+    dq_common = om * nf * q
+    d_fe = dq_common / fe
+    d_S = dq_common / S
+    d_Y = dq_common / Y
+    d_L = om * q * (lz - 1.0) * dnf
+    return af, om, d_fe, d_S, d_Y, d_L
+
+
+@njit(cache=True, inline='always')
+def envelope(tp, thr, U):
+    if thr >= 1.0 or U < thr:
+        return 0.0
+    return tp[T_FMIN] + (tp[T_FMAX] - tp[T_FMIN]) * (U - thr) / (1.0 - thr)
+
+
+@njit(cache=True)
+def interp_inputs(t, tg, lg, ug, fg):
+    n = tg.shape[0]
+    if t <= tg[0]:
+        return lg[0], ug[0], fg[0]
+    if t >= tg[n - 1]:
+        return lg[n - 1], ug[n - 1], fg[n - 1]
+    k = np.searchsorted(tg, t) - 1
+    if k < 0:
+        k = 0
+    if k > n - 2:
+        k = n - 2
+    w = (t - tg[k]) / (tg[k + 1] - tg[k])
+    return (lg[k] + w * (lg[k + 1] - lg[k]), ug[k] + w * (ug[k + 1] - ug[k]),
+            fg[k] + w * (fg[k + 1] - fg[k]))
+
+
+@njit(cache=True, inline='always')
+def clip01(u):
+    if u < 0.0:
+        return 0.0
+    if u > 1.0:
+        return 1.0
+    return u
+
+
+# =============================================================================
+# Reference mode: full right-hand side and analytic Jacobian
+# =============================================================================
+@njit(cache=True)
+def full_eval(lmt, U, fst, y, G, TP, UT, UP, UTHR, dy, J, want_jac):
+    """dy = f(y); if want_jac, J = df/dy (dense, overwritten)."""
+    strat = int(G[G_STRAT])
+    nt = TP.shape[0]
+    nu = UT.shape[0]
+    base = 3 + nt
+    L = y[0]
+    V = y[1]
+    Ueff = y[2]
+    KM = G[G_KM]
+    if want_jac:
+        J[:, :] = 0.0
+    Lc, dLc = clampL(L)
+    fse, dfse = tendon(G, lmt, L)
+    fp1, dfp1 = pe1(G, L, V)
+    fp2, dfp2 = pe2(G, L)
+    dy[0] = V
+    dy[2] = 0.0
+    if want_jac:
+        J[0, 1] = 1.0
+    # yield, per fiber type
+    for i in range(nt):
+        tp = TP[i]
+        if tp[T_HASYIELD] > 0.5:
+            ev = math.exp(-abs(V) / tp[T_VY])
+            dy[3 + i] = (1.0 - tp[T_CY] * (1.0 - ev) - y[3 + i]) / tp[T_TY]
+            if want_jac:
+                J[3 + i, 3 + i] = -1.0 / tp[T_TY]
+                sg = 1.0 if V > 0 else (-1.0 if V < 0 else 0.0)
+                J[3 + i, 1] = -tp[T_CY] * ev * sg / tp[T_VY] / tp[T_TY]
+        else:
+            dy[3 + i] = 0.0
+    # per-type FL*FV
+    gl = np.empty(nt)
+    gl_L = np.empty(nt)
+    gl_V = np.empty(nt)
+    for i in range(nt):
+        a, b, c = flfv(TP[i], Lc, dLc, V)
+        gl[i] = a
+        gl_L[i] = b
+        gl_V[i] = c
+    # natural continuous weights
+    W = np.zeros(nu)
+    dW = np.zeros(nu)
+    if strat == S_NC:
+        TU = 0.03 if U >= Ueff else 0.15
+        dy[2] = (U - Ueff) / TU
+        if want_jac:
+            J[2, 2] = -1.0 / TU
+        D = 0.0
+        nrec = 0
+        for j in range(nu):
+            if Ueff >= UTHR[j]:
+                D += Ueff - UTHR[j]
+                nrec += 1
+        dD = float(nrec)
+        if D == 0.0:
+            D = 1.0
+            dD = 0.0
+        for j in range(nu):
+            if Ueff >= UTHR[j]:
+                W[j] = (Ueff - UTHR[j]) / D
+                dW[j] = 1.0 / D - (Ueff - UTHR[j]) * dD / (D * D)
+    fce = fp1
+    fce_L = dfp1
+    fce_V = G[G_ETA]
+    # FES pieces
+    fes_B = fp1
+    fes_BL = dfp1
+    if want_jac:
+        dB = np.zeros(y.shape[0])   # d(fes_B)/dy
+        dce = np.zeros(y.shape[0])  # d(fce)/dy, excluding L and V handled separately
+    else:
+        dB = np.zeros(1)
+        dce = np.zeros(1)
+    if strat == S_FES:
+        fce = 0.0
+        fce_L = 0.0
+        fce_V = 0.0
+    for j in range(nu):
+        i = UT[j]
+        tp = TP[i]
+        k = base + 4 * j
+        fint = y[k]
+        feff = y[k + 1]
+        S = y[k + 2]
+        Leff = y[k + 3]
+        hs = tp[T_HASSAG] > 0.5
+        hy = tp[T_HASYIELD] > 0.5
+        Su = S if hs else 1.0
+        Yu = y[3 + i] if hy else 1.0
+        if strat == S_FES:
+            fenv = fst / tp[T_F05]
+            if fenv < 0.0:
+                fenv = 0.0
+            target = U
+            fa = fenv
+        else:
+            fenv = envelope(tp, UTHR[j], U)
+            target = fenv
+            fa = feff
+        if strat == S_BC:
+            Lx = Leff
+            dLx = 1.0
+            if Lx < LCLAMP_LO:
+                Lx = LCLAMP_LO
+                dLx = 0.0
+        else:
+            Lx = Lc
+            dLx = dLc
+        af, om, a_fe, a_S, a_Y, a_L = activation_af(tp, fa, Su, Yu, Lx, dLx)
+        if strat == S_FES:
+            a_fe = 0.0
+        if not hs:
+            a_S = 0.0
+        if not hy:
+            a_Y = 0.0
+        # rise and fall
+        rise = (fint - feff) >= 0.0
+        # dTf/d(L, feff, S, Y, Leff)
+        tL = 0.0
+        tfe = 0.0
+        tS = 0.0
+        tY = 0.0
+        tLe = 0.0
+        if rise:
+            Tf = tp[T_TF1] * Lc * Lc + tp[T_TF2] * fenv
+            tL = 2.0 * tp[T_TF1] * Lc * dLc
+        else:
+            if strat == S_FES:
+                afx = 1.0 if U > 0.0 else 0.0
+                Tf = (tp[T_TF3] + tp[T_TF4] * afx) / Lc
+                tL = -Tf / Lc * dLc
+            else:
+                Tf = (tp[T_TF3] + tp[T_TF4] * af) / Lc
+                tL = -Tf / Lc * dLc
+                tfe = tp[T_TF4] * a_fe / Lc
+                tS = tp[T_TF4] * a_S / Lc
+                tY = tp[T_TF4] * a_Y / Lc
+                if strat == S_BC:
+                    tLe = tp[T_TF4] * a_L / Lc
+                else:
+                    tL += tp[T_TF4] * a_L / Lc
+        if Tf < TF_MIN:
+            Tf = TF_MIN
+            tL = 0.0
+            tfe = 0.0
+            tS = 0.0
+            tY = 0.0
+            tLe = 0.0
+        r1 = target - fint
+        r2 = fint - feff
+        dy[k] = r1 / Tf
+        dy[k + 1] = r2 / Tf
+        # sag
+        if hs:
+            if strat == S_FES:
+                on = fenv > 0.1
+            else:
+                on = feff >= 0.1
+            aS = tp[T_AS2] if on else tp[T_AS1]
+            dy[k + 2] = (aS - S) / tp[T_TS]
+        else:
+            dy[k + 2] = 0.0
+        # effective length
+        if strat == S_BC:
+            e = L - Leff
+            den = tp[T_TL] * max(om, U_OFF)
+            dy[k + 3] = e * e * e / den
+        else:
+            dy[k + 3] = 0.0
+        if want_jac:
+            iy = 3 + i
+            invT2 = 1.0 / (Tf * Tf)
+            # f_int row
+            J[k, k] += -1.0 / Tf
+            J[k, 0] += -r1 * invT2 * tL
+            J[k, k + 1] += -r1 * invT2 * tfe
+            J[k, k + 2] += -r1 * invT2 * tS
+            J[k, iy] += -r1 * invT2 * tY
+            J[k, k + 3] += -r1 * invT2 * tLe
+            # f_eff row
+            J[k + 1, k] += 1.0 / Tf
+            J[k + 1, k + 1] += -1.0 / Tf - r2 * invT2 * tfe
+            J[k + 1, 0] += -r2 * invT2 * tL
+            J[k + 1, k + 2] += -r2 * invT2 * tS
+            J[k + 1, iy] += -r2 * invT2 * tY
+            J[k + 1, k + 3] += -r2 * invT2 * tLe
+            if hs:
+                J[k + 2, k + 2] = -1.0 / tp[T_TS]
+            if strat == S_BC:
+                e = L - Leff
+                omg = max(om, U_OFF)
+                den = tp[T_TL] * omg
+                c3 = e * e * e / (tp[T_TL] * omg * omg)
+                J[k + 3, 0] += 3.0 * e * e / den
+                J[k + 3, k + 3] += -3.0 * e * e / den + c3 * a_L
+                J[k + 3, k + 1] += c3 * a_fe
+                J[k + 3, k + 2] += c3 * a_S
+                J[k + 3, iy] += c3 * a_Y
+        # force contributions
+        if strat == S_BC or strat == S_ND:
+            g = fp2 + gl[i]
+            p = UP[j]
+            fce += g * af * p
+            fce_L += ((dfp2 + gl_L[i]) * af + (0.0 if strat == S_BC else g * a_L)) * p
+            fce_V += gl_V[i] * af * p
+            if want_jac:
+                dce[k + 1] += g * a_fe * p
+                dce[k + 2] += g * a_S * p
+                dce[iy] += g * a_Y * p
+                if strat == S_BC:
+                    dce[k + 3] += g * a_L * p
+        elif strat == S_NC:
+            g = fp2 + gl[i]
+            c = Ueff * W[j]
+            fce += c * af * g
+            fce_L += c * ((dfp2 + gl_L[i]) * af + g * a_L)
+            fce_V += c * gl_V[i] * af
+            if want_jac:
+                dce[k + 1] += c * a_fe * g
+                dce[k + 2] += c * a_S * g
+                dce[iy] += c * a_Y * g
+                dce[2] += (W[j] + Ueff * dW[j]) * af * g
+        else:
+            p = UP[j]
+            fce += feff * p * af * gl[i]
+            fce_L += feff * p * (a_L * gl[i] + af * gl_L[i])
+            fce_V += feff * p * af * gl_V[i]
+            fes_B += p * af * fp2
+            fes_BL += p * (a_L * fp2 + af * dfp2)
+            if want_jac:
+                dce[k + 1] += p * af * gl[i]
+                dce[k + 2] += feff * p * a_S * gl[i]
+                dce[iy] += feff * p * a_Y * gl[i]
+                dB[k + 2] += p * a_S * fp2
+                dB[iy] += p * a_Y * fp2
+    if strat == S_FES:
+        if fes_B > 0.0:
+            fce += fes_B
+            fce_L += fes_BL
+            fce_V += G[G_ETA]
+            if want_jac:
+                for m in range(dce.shape[0]):
+                    dce[m] += dB[m]
+    clipped = fce < 0.0
+    if clipped:
+        fce = 0.0
+    dy[1] = KM * (fse - fce)
+    if want_jac:
+        J[1, 0] = KM * dfse
+        if not clipped:
+            J[1, 0] -= KM * fce_L
+            J[1, 1] = -KM * fce_V
+            for m in range(2, dce.shape[0]):
+                J[1, m] = -KM * dce[m]
+    return fse, fce
+
+
+@njit(cache=True)
+def ref_rhs(t, y, tg, lg, ug, fg, G, TP, UT, UP, UTHR):
+    lmt, U, fst = interp_inputs(t, tg, lg, ug, fg)
+    U = clip01(U)
+    dy = np.empty_like(y)
+    J = np.empty((1, 1))
+    full_eval(lmt, U, fst, y, G, TP, UT, UP, UTHR, dy, J, False)
+    return dy
+
+
+@njit(cache=True)
+def ref_jac(t, y, tg, lg, ug, fg, G, TP, UT, UP, UTHR):
+    lmt, U, fst = interp_inputs(t, tg, lg, ug, fg)
+    U = clip01(U)
+    n = y.shape[0]
+    dy = np.empty(n)
+    J = np.empty((n, n))
+    full_eval(lmt, U, fst, y, G, TP, UT, UP, UTHR, dy, J, True)
+    return J
+
+
+# =============================================================================
+# Passive equilibrium and initial state
+# =============================================================================
+@njit(cache=True)
+def passive_equilibrium(G, lmt):
+    """L solving Fse = Fpe1 at V = 0 (all units off)."""
+    lo = 1e-4
+    hi = max(5.0, 2.0 * lmt / G[G_L0] + 1.0)
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        fs, _d = tendon(G, lmt, mid)
+        fp, _d2 = pe1(G, mid, 0.0)
+        if fs - fp > 0.0:
+            lo = mid
+        else:
+            hi = mid
+        if hi - lo < 1e-15:
+            break
+    L = 0.5 * (lo + hi)
+    # Newton polish
+    for _ in range(5):
+        fs, dfs = tendon(G, lmt, L)
+        fp, dfp = pe1(G, L, 0.0)
+        r = fs - fp
+        d = dfs - dfp
+        if d == 0.0:
+            break
+        Ln = L - r / d
+        if not (Ln > lo - 1e-9 and Ln < hi + 1e-9):
+            break
+        L = Ln
+    return L
+
+
+@njit(cache=True)
+def closed_form_L(G, lmt):
+    kT = G[G_KT]
+    k1 = G[G_K1]
+    L0T = G[G_L0T]
+    L0 = G[G_L0]
+    N = -L0T * (kT / k1 * G[G_LR1] - G[G_LRT] - kT * math.log(G[G_C1] * k1 / (G[G_CT] * kT)))
+    return (lmt - N) / (L0 * (1.0 + (kT / k1) * L0T / (G[G_LMAX] * L0)))
+
+
+@njit(cache=True)
+def init_state(G, TP, UT, lmt, exact):
+    nt = TP.shape[0]
+    nu = UT.shape[0]
+    y = np.zeros(3 + nt + 4 * nu)
+    if exact:
+        y[0] = passive_equilibrium(G, lmt)
+    else:
+        y[0] = closed_form_L(G, lmt)
+    for i in range(nt):
+        y[3 + i] = 1.0
+    for j in range(nu):
+        k = 3 + nt + 4 * j
+        y[k + 2] = TP[UT[j], T_AS1]
+        y[k + 3] = 1.0
+    return y
+
+
+# =============================================================================
+# Fast mode
+# =============================================================================
+@njit(cache=True)
+def units_advance(h, L, V, U, fst, y, G, TP, UT, UP, UTHR):
+    """Advance Y, Ueff and every unit's filters over h with (L, V) and inputs
+    frozen and their time constants frozen at the start (exact solutions)."""
+    strat = int(G[G_STRAT])
+    nt = TP.shape[0]
+    nu = UT.shape[0]
+    base = 3 + nt
+    Lc, dLc = clampL(L)
+    if strat == S_NC:
+        Ueff = y[2]
+        TU = 0.03 if U >= Ueff else 0.15
+        y[2] = U + (Ueff - U) * math.exp(-h / TU)
+    for j in range(nu):
+        i = UT[j]
+        tp = TP[i]
+        k = base + 4 * j
+        fint = y[k]
+        feff = y[k + 1]
+        S = y[k + 2]
+        Leff = y[k + 3]
+        hs = tp[T_HASSAG] > 0.5
+        Su = S if hs else 1.0
+        Yu = y[3 + i] if tp[T_HASYIELD] > 0.5 else 1.0
+        if strat == S_FES:
+            fenv = fst / tp[T_F05]
+            if fenv < 0.0:
+                fenv = 0.0
+            target = U
+            fa = fenv
+        else:
+            fenv = envelope(tp, UTHR[j], U)
+            target = fenv
+            fa = feff
+        if strat == S_BC:
+            Lx = Leff if Leff > LCLAMP_LO else LCLAMP_LO
+        else:
+            Lx = Lc
+        af, om, a1, a2, a3, a4 = activation_af(tp, fa, Su, Yu, Lx, 0.0)
+        if fint - feff >= 0.0:
+            Tf = tp[T_TF1] * Lc * Lc + tp[T_TF2] * fenv
+        else:
+            if strat == S_FES:
+                Tf = (tp[T_TF3] + tp[T_TF4] * (1.0 if U > 0.0 else 0.0)) / Lc
+            else:
+                Tf = (tp[T_TF3] + tp[T_TF4] * af) / Lc
+        if Tf < TF_MIN:
+            Tf = TF_MIN
+        x = h / Tf
+        a = math.exp(-x)
+        e1 = fint - target
+        e2 = feff - target
+        y[k] = target + e1 * a
+        y[k + 1] = target + (e2 + e1 * x) * a
+        if hs:
+            if strat == S_FES:
+                on = fenv > 0.1
+            else:
+                on = feff >= 0.1
+            aS = tp[T_AS2] if on else tp[T_AS1]
+            y[k + 2] = aS + (S - aS) * math.exp(-h / tp[T_TS])
+        if strat == S_BC:
+            e = L - Leff
+            tau = tp[T_TL] * max(om, U_OFF)
+            y[k + 3] = L - e / math.sqrt(1.0 + 2.0 * e * e * h / tau)
+    for i in range(nt):
+        tp = TP[i]
+        if tp[T_HASYIELD] > 0.5:
+            yt = 1.0 - tp[T_CY] * (1.0 - math.exp(-abs(V) / tp[T_VY]))
+            y[3 + i] = yt + (y[3 + i] - yt) * math.exp(-h / tp[T_TY])
+
+
+@njit(cache=True)
+def aggregates(L, y, G, TP, UT, UP, UTHR, A, dA, C, dC):
+    """Per fiber type coefficients of the CE force for the (L, V) solve:
+    discrete / continuous: Fce = Fpe1 + sum_i (A_i + dA_i dL) (Fpe2 + FLFV_i)
+    FES: Fce = sum_i (A_i + dA_i dL) FLFV_i + max(0, Fpe1 + Fpe2 sum_i (C_i + dC_i dL))
+    """
+    strat = int(G[G_STRAT])
+    nt = TP.shape[0]
+    nu = UT.shape[0]
+    base = 3 + nt
+    Lc, dLc = clampL(L)
+    for i in range(nt):
+        A[i] = 0.0
+        dA[i] = 0.0
+        C[i] = 0.0
+        dC[i] = 0.0
+    Ueff = y[2]
+    D = 0.0
+    if strat == S_NC:
+        for j in range(nu):
+            if Ueff >= UTHR[j]:
+                D += Ueff - UTHR[j]
+        if D == 0.0:
+            D = 1.0
+    for j in range(nu):
+        i = UT[j]
+        tp = TP[i]
+        k = base + 4 * j
+        feff = y[k + 1]
+        Su = y[k + 2] if tp[T_HASSAG] > 0.5 else 1.0
+        Yu = y[3 + i] if tp[T_HASYIELD] > 0.5 else 1.0
+        if strat == S_BC:
+            Leff = y[k + 3]
+            Lx = Leff if Leff > LCLAMP_LO else LCLAMP_LO
+            af, om, a1, a2, a3, aL = activation_af(tp, feff, Su, Yu, Lx, 0.0)
+            A[i] += af * UP[j]
+        elif strat == S_ND:
+            af, om, a1, a2, a3, aL = activation_af(tp, feff, Su, Yu, Lc, dLc)
+            A[i] += af * UP[j]
+            dA[i] += aL * UP[j]
+        elif strat == S_NC:
+            if Ueff >= UTHR[j]:
+                w = Ueff * (Ueff - UTHR[j]) / D
+                af, om, a1, a2, a3, aL = activation_af(tp, feff, Su, Yu, Lc, dLc)
+                A[i] += w * af
+                dA[i] += w * aL
+
+
+@njit(cache=True)
+def aggregates_fes(L, fst, y, G, TP, UT, UP, A, dA, C, dC):
+    nt = TP.shape[0]
+    nu = UT.shape[0]
+    base = 3 + nt
+    Lc, dLc = clampL(L)
+    for i in range(nt):
+        A[i] = 0.0
+        dA[i] = 0.0
+        C[i] = 0.0
+        dC[i] = 0.0
+    for j in range(nu):
+        i = UT[j]
+        tp = TP[i]
+        k = base + 4 * j
+        feff = y[k + 1]
+        Su = y[k + 2] if tp[T_HASSAG] > 0.5 else 1.0
+        Yu = y[3 + i] if tp[T_HASYIELD] > 0.5 else 1.0
+        fenv = fst / tp[T_F05]
+        if fenv < 0.0:
+            fenv = 0.0
+        af, om, a1, a2, a3, aL = activation_af(tp, fenv, Su, Yu, Lc, dLc)
+        p = UP[j]
+        A[i] += feff * p * af
+        dA[i] += feff * p * aL
+        C[i] += p * af
+        dC[i] += p * aL
+
+
+@njit(cache=True)
+def lv_force(L, V, Lref, G, TP, A, dA, C, dC, fes):
+    """CE force and derivatives in (L, V) with unit aggregates frozen."""
+    nt = TP.shape[0]
+    Lc, dLc = clampL(L)
+    fp1, dfp1 = pe1(G, L, V)
+    fp2, dfp2 = pe2(G, L)
+    dl = L - Lref
+    if not fes:
+        f = fp1
+        fL = dfp1
+        fV = G[G_ETA]
+        for i in range(nt):
+            a = A[i] + dA[i] * dl
+            if a == 0.0 and dA[i] == 0.0:
+                continue
+            g, gL, gV = flfv(TP[i], Lc, dLc, V)
+            f += a * (fp2 + g)
+            fL += dA[i] * (fp2 + g) + a * (dfp2 + gL)
+            fV += a * gV
+    else:
+        f = 0.0
+        fL = 0.0
+        fV = 0.0
+        csum = 0.0
+        dcsum = 0.0
+        for i in range(nt):
+            a = A[i] + dA[i] * dl
+            csum += C[i] + dC[i] * dl
+            dcsum += dC[i]
+            if a == 0.0 and dA[i] == 0.0:
+                continue
+            g, gL, gV = flfv(TP[i], Lc, dLc, V)
+            f += a * g
+            fL += dA[i] * g + a * gL
+            fV += a * gV
+        b = fp1 + fp2 * csum
+        if b > 0.0:
+            f += b
+            fL += dfp1 + dfp2 * csum + fp2 * dcsum
+            fV += G[G_ETA]
+    if f < 0.0:
+        return 0.0, 0.0, 0.0
+    return f, fL, fV
+
+
+@njit(cache=True)
+def lv_stage(h, gam, L0s, V0s, kL, kV, t_lmt, Lg, Vg, Lref, G, TP, A, dA, C, dC, fes):
+    """Solve L = L0s + kL + h gam V, V = V0s + kV + h gam KM (Fse - Fce) (Newton)."""
+    KM = G[G_KM]
+    L = Lg
+    V = Vg
+    hg = h * gam
+    for it in range(30):
+        fse, dfse = tendon(G, t_lmt, L)
+        fce, fL, fV = lv_force(L, V, Lref, G, TP, A, dA, C, dC, fes)
+        fv_ = KM * (fse - fce)
+        r1 = L - L0s - kL - hg * V
+        r2 = V - V0s - kV - hg * fv_
+        j11 = 1.0
+        j12 = -hg
+        j21 = -hg * KM * (dfse - fL)
+        j22 = 1.0 + hg * KM * fV
+        det = j11 * j22 - j12 * j21
+        dL = (r1 * j22 - j12 * r2) / det
+        dV = (j11 * r2 - j21 * r1) / det
+        L -= dL
+        V -= dV
+        if abs(dL) < 1e-14 * (1.0 + abs(L)) and abs(dV) < 1e-12 * (1.0 + abs(V)):
+            break
+    fse, dfse = tendon(G, t_lmt, L)
+    fce, fL, fV = lv_force(L, V, Lref, G, TP, A, dA, C, dC, fes)
+    return L, V, KM * (fse - fce)
+
+
+GAMMA = 1.0 - 1.0 / math.sqrt(2.0)
+
+
+@njit(cache=True)
+def fast_step(h, lmt0, lmt1, u0, u1, f0, f1, y, G, TP, UT, UP, UTHR, A, dA, C, dC):
+    """One internal step of length h; inputs go linearly from (lmt0, u0, f0)
+    to (lmt1, u1, f1). y is updated in place."""
+    strat = int(G[G_STRAT])
+    fes = strat == S_FES
+    # half step of the unit filters, (L, V) frozen at the start
+    um = clip01(u0 + 0.25 * (u1 - u0))
+    fm = f0 + 0.25 * (f1 - f0)
+    units_advance(0.5 * h, y[0], y[1], um, fm, y, G, TP, UT, UP, UTHR)
+    # (L, V) by SDIRK2 with the unit aggregates frozen
+    Lref = y[0]
+    if fes:
+        aggregates_fes(Lref, f0 + 0.5 * (f1 - f0), y, G, TP, UT, UP, A, dA, C, dC)
+    else:
+        aggregates(Lref, y, G, TP, UT, UP, UTHR, A, dA, C, dC)
+    Ln = y[0]
+    Vn = y[1]
+    g = GAMMA
+    lmt_a = lmt0 + g * (lmt1 - lmt0)
+    # explicit-ish predictor: start Newton from the current values
+    L1, V1, a1 = lv_stage(h, g, Ln, Vn, 0.0, 0.0, lmt_a, Ln, Vn, Lref, G, TP, A, dA, C, dC, fes)
+    kL = h * (1.0 - g) * V1
+    kV = h * (1.0 - g) * a1
+    L2, V2, a2 = lv_stage(h, g, Ln, Vn, kL, kV, lmt1, L1, V1, Lref, G, TP, A, dA, C, dC, fes)
+    y[0] = L2
+    y[1] = V2
+    # second half step of the unit filters, (L, V) at the end
+    um = clip01(u0 + 0.75 * (u1 - u0))
+    fm = f0 + 0.75 * (f1 - f0)
+    units_advance(0.5 * h, y[0], y[1], um, fm, y, G, TP, UT, UP, UTHR)
+
+
+@njit(cache=True)
+def fce_now(lmt, U, fst, y, G, TP, UT, UP, UTHR):
+    n = y.shape[0]
+    dy = np.empty(n)
+    J = np.empty((1, 1))
+    fse, fce = full_eval(lmt, U, fst, y, G, TP, UT, UP, UTHR, dy, J, False)
+    return fse
+
+
+@njit(cache=True)
+def fast_run(tg, lg, ug, fg, y, G, TP, UT, UP, UTHR, hmax, out_f, out_L, out_V):
+    """Integrate over the sample grid; y holds the state at tg[0] on entry and
+    the state at tg[-1] on exit. Outputs Fse (F0), L, V at each sample."""
+    nt = TP.shape[0]
+    A = np.zeros(nt)
+    dA = np.zeros(nt)
+    C = np.zeros(nt)
+    dC = np.zeros(nt)
+    n = tg.shape[0]
+    fse, d = tendon(G, lg[0], y[0])
+    out_f[0] = fse
+    out_L[0] = y[0]
+    out_V[0] = y[1]
+    for k in range(n - 1):
+        dt = tg[k + 1] - tg[k]
+        ns = int(math.ceil(dt / hmax - 1e-9))
+        if ns < 1:
+            ns = 1
+        h = dt / ns
+        for s in range(ns):
+            w0 = s / ns
+            w1 = (s + 1) / ns
+            l0 = lg[k] + w0 * (lg[k + 1] - lg[k])
+            l1 = lg[k] + w1 * (lg[k + 1] - lg[k])
+            u0 = ug[k] + w0 * (ug[k + 1] - ug[k])
+            u1 = ug[k] + w1 * (ug[k + 1] - ug[k])
+            f0 = fg[k] + w0 * (fg[k + 1] - fg[k])
+            f1 = fg[k] + w1 * (fg[k + 1] - fg[k])
+            fast_step(h, l0, l1, u0, u1, f0, f1, y, G, TP, UT, UP, UTHR, A, dA, C, dC)
+        fse, d = tendon(G, lg[k + 1], y[0])
+        out_f[k + 1] = fse
+        out_L[k + 1] = y[0]
+        out_V[k + 1] = y[1]
+
+
+@njit(cache=True)
+def fast_advance(dt, lmt0, lmt1, u0, u1, f0, f1, y, G, TP, UT, UP, UTHR, hmax, A, dA, C, dC):
+    ns = int(math.ceil(dt / hmax - 1e-9))
+    if ns < 1:
+        ns = 1
+    h = dt / ns
+    for s in range(ns):
+        w0 = s / ns
+        w1 = (s + 1) / ns
+        fast_step(h, lmt0 + w0 * (lmt1 - lmt0), lmt0 + w1 * (lmt1 - lmt0),
+                  u0 + w0 * (u1 - u0), u0 + w1 * (u1 - u0),
+                  f0 + w0 * (f1 - f0), f0 + w1 * (f1 - f0),
+                  y, G, TP, UT, UP, UTHR, A, dA, C, dC)
+    fse, d = tendon(G, lmt1, y[0])
+    return fse
+
+
+@njit(cache=True, parallel=True)
+def batch_run(tg, LG, UG, FG, Y0, GG, TPS, UTS, UPS, UTHRS, NUS, hmax, OUT):
+    """Many models at once. Row m of each 2-D array belongs to model m; unit
+    arrays are padded, NUS[m] gives the unit count. OUT[m, :] = Fse (F0)."""
+    M = GG.shape[0]
+    n = tg.shape[0]
+    for m in prange(M):
+        nu = NUS[m]
+        y = Y0[m, :3 + TPS.shape[1] + 4 * nu].copy()
+        oL = np.empty(n)
+        oV = np.empty(n)
+        of = np.empty(n)
+        fast_run(tg, LG[m], UG[m], FG[m], y, GG[m], TPS[m], UTS[m, :nu], UPS[m, :nu],
+                 UTHRS[m, :nu], hmax, of, oL, oV)
+        OUT[m, :] = of

@@ -1,0 +1,271 @@
+"""The runnable muscle model (SPEC section 8)."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import kernel as K
+from .spec import ModelError, ModelSpec
+
+L_RANGE = (0.5, 1.8)
+DEFAULT_HMAX = 0.5e-3
+
+
+@dataclass
+class SimResult:
+    """Time series of one run. Attributes are named after the CSV columns."""
+    time: np.ndarray
+    force: np.ndarray             # N
+    activation: np.ndarray        # clipped input activation
+    force_f0: np.ndarray          # F0
+    fascicle_length: np.ndarray   # L0
+    fascicle_velocity: np.ndarray  # L0/s
+    frequency: np.ndarray | None = None
+    out_of_range: bool = False
+    out_of_range_intervals: list = field(default_factory=list)   # [(t_start, t_end), ...]
+    warnings: list = field(default_factory=list)
+
+    COLUMNS = ("time", "force", "activation", "force_f0", "fascicle_length",
+               "fascicle_velocity")
+
+    def columns(self):
+        return {c: getattr(self, c) for c in self.COLUMNS}
+
+
+def _ranges(time, L, lo=L_RANGE[0], hi=L_RANGE[1]):
+    bad = ~((L >= lo) & (L <= hi))
+    out = []
+    if not bad.any():
+        return out
+    idx = np.flatnonzero(np.diff(np.concatenate(([0], bad.astype(np.int8), [0]))))
+    for a, b in zip(idx[0::2], idx[1::2]):
+        out.append((float(time[a]), float(time[b - 1])))
+    return out
+
+
+def _check_inputs(time, length, activation, frequency, needs_frequency):
+    time = np.asarray(time, dtype=float).ravel()
+    length = np.asarray(length, dtype=float).ravel()
+    activation = np.asarray(activation, dtype=float).ravel()
+    n = time.shape[0]
+    if n < 1:
+        raise ModelError("empty input: at least one sample is needed")
+    if length.shape[0] != n or activation.shape[0] != n:
+        raise ModelError(f"time, length and activation must have equal lengths "
+                         f"(got {n}, {length.shape[0]}, {activation.shape[0]})")
+    if frequency is None:
+        if needs_frequency:
+            raise ModelError("intramuscular FES needs a stimulus frequency input (pps)")
+        frequency = np.zeros(n)
+    else:
+        frequency = np.asarray(frequency, dtype=float).ravel()
+        if frequency.shape[0] == 1 and n > 1:
+            frequency = np.full(n, frequency[0])
+        if frequency.shape[0] != n:
+            raise ModelError("frequency must have the same length as time")
+    for nm, arr in (("time", time), ("length", length), ("activation", activation),
+                    ("frequency", frequency)):
+        bad = ~np.isfinite(arr)
+        if bad.any():
+            k = int(np.flatnonzero(bad)[0])
+            raise ModelError(f"{nm} is not finite at sample {k} (value {arr[k]!r}"
+                             + (f", time {time[k]!r}" if nm != "time" else "") + ")")
+    if n > 1:
+        d = np.diff(time)
+        if (d <= 0).any():
+            k = int(np.flatnonzero(d <= 0)[0]) + 1
+            raise ModelError(f"time must be strictly increasing: sample {k} "
+                             f"(t = {time[k]!r}) does not follow t = {time[k - 1]!r}")
+    return time, length, activation, frequency
+
+
+class Model:
+    """A muscle model with one recruitment strategy.
+
+    Use ``simulate`` for whole traces, ``reset``/``step`` for control loops.
+    ``mode`` is 'fast' (compiled fixed step, default) or 'reference'
+    (scipy Radau, analytic Jacobian, tight tolerances).
+    """
+
+    def __init__(self, spec: ModelSpec, initial="equilibrium", mode="fast",
+                 hmax=DEFAULT_HMAX, rtol=1e-9, atol=1e-11):
+        if initial not in ("equilibrium", "closed-form"):
+            raise ModelError("initial must be 'equilibrium' or 'closed-form'")
+        if mode not in ("fast", "reference"):
+            raise ModelError("mode must be 'fast' or 'reference'")
+        self.spec = spec
+        self.initial = initial
+        self.mode = mode
+        self.hmax = float(hmax)
+        self.rtol = rtol
+        self.atol = atol
+        self.G, self.TP, self.UT, self.UP, self.UTHR = spec.arrays()
+        self._A = np.zeros(self.TP.shape[0])
+        self._dA = np.zeros(self.TP.shape[0])
+        self._C = np.zeros(self.TP.shape[0])
+        self._dC = np.zeros(self.TP.shape[0])
+        self._y = None
+        self._last = None     # (lmt cm, u, f) of the previous step call
+        self._time = 0.0
+
+    # ---- descriptive -----------------------------------------------------
+    name = property(lambda self: self.spec.name)
+    strategy = property(lambda self: self.spec.strategy)
+    outputs = property(lambda self: list(self.spec.outputs))
+    f0 = property(lambda self: float(self.G[K.G_F0]))
+    L0 = property(lambda self: float(self.G[K.G_L0]))
+    lmax = property(lambda self: float(self.G[K.G_LMAX]))
+    needs_frequency = property(lambda self: self.spec.strategy == "intramuscular-fes")
+
+    def __repr__(self):
+        return (f"<Model {self.spec.name!r} {self.spec.strategy} {self.spec.n_units} units, "
+                f"F0 {self.f0:.4g} N, mode {self.mode}>")
+
+    def copy(self, **kw):
+        args = dict(initial=self.initial, mode=self.mode, hmax=self.hmax, rtol=self.rtol,
+                    atol=self.atol)
+        args.update(kw)
+        m = Model(self.spec, **args)
+        if self._y is not None:
+            m.set_state(self.get_state())
+        return m
+
+    # ---- state -----------------------------------------------------------
+    def initial_state(self, length_m):
+        return K.init_state(self.G, self.TP, self.UT, float(length_m) * 100.0,
+                            self.initial == "equilibrium")
+
+    def passive_length(self, length_m):
+        """Fascicle length (L0) at passive equilibrium for musculotendon length (m)."""
+        return float(K.passive_equilibrium(self.G, float(length_m) * 100.0))
+
+    def reset(self, length, activation=0.0, frequency=0.0):
+        """Start a step loop at the initial state for musculotendon length (m)."""
+        length = float(length)
+        if not math.isfinite(length):
+            raise ModelError(f"length is not finite ({length!r})")
+        self._y = self.initial_state(length)
+        self._last = (length * 100.0, min(1.0, max(0.0, float(activation))), float(frequency))
+        self._time = 0.0
+        return float(K.tendon(self.G, self._last[0], self._y[0])[0]) * self.f0
+
+    def get_state(self) -> dict:
+        """Full state (a copy): restoring it continues a run bit for bit."""
+        if self._y is None:
+            raise ModelError("the model has no state yet: call reset(length) first")
+        return {"y": self._y.copy(), "last": tuple(self._last), "time": self._time}
+
+    def set_state(self, state: dict):
+        self._y = np.array(state["y"], dtype=float, copy=True)
+        self._last = tuple(state["last"])
+        self._time = float(state["time"])
+
+    @property
+    def state_vector(self):
+        return None if self._y is None else self._y.copy()
+
+    def step(self, dt, length, activation, frequency=None):
+        """Advance dt seconds, inputs linear from the previous call's values to
+        these; returns the force in N. (Always the fast integrator.)"""
+        if self._y is None:
+            raise ModelError("call reset(length) before step()")
+        dt = float(dt)
+        if not (dt > 0 and math.isfinite(dt)):
+            raise ModelError(f"dt must be a positive finite number (got {dt!r})")
+        lmt = float(length) * 100.0
+        u = float(activation)
+        if frequency is None:
+            if self.needs_frequency:
+                raise ModelError("intramuscular FES needs a stimulus frequency input (pps)")
+            f = 0.0
+        else:
+            f = float(frequency)
+        if not (math.isfinite(lmt) and math.isfinite(u) and math.isfinite(f)):
+            raise ModelError(f"non-finite input at t = {self._time + dt!r}: length {length!r}, "
+                             f"activation {activation!r}, frequency {frequency!r}")
+        u = 0.0 if u < 0.0 else (1.0 if u > 1.0 else u)
+        l0, u0, f0 = self._last
+        fse = K.fast_advance(dt, l0, lmt, u0, u, f0, f, self._y, self.G, self.TP, self.UT,
+                             self.UP, self.UTHR, self.hmax, self._A, self._dA, self._C,
+                             self._dC)
+        self._last = (lmt, u, f)
+        self._time += dt
+        return fse * self.f0
+
+    @property
+    def fascicle_length(self):
+        return float(self._y[0])
+
+    @property
+    def fascicle_velocity(self):
+        return float(self._y[1])
+
+    # ---- whole traces ----------------------------------------------------
+    def simulate(self, time, length, activation, frequency=None, mode=None, state=None):
+        """Run a trace (length in m). The initial state is the model's initial
+        state at length[0] unless ``state`` (from get_state) is given."""
+        mode = mode or self.mode
+        time, length, activation, frequency = _check_inputs(
+            time, length, activation, frequency, self.needs_frequency)
+        lmt = length * 100.0
+        u = np.clip(activation, 0.0, 1.0)
+        if state is not None:
+            y = np.array(state["y"], dtype=float, copy=True)
+        else:
+            y = self.initial_state(length[0])
+        if mode == "fast":
+            n = time.shape[0]
+            of = np.empty(n)
+            oL = np.empty(n)
+            oV = np.empty(n)
+            K.fast_run(time, lmt, u, frequency, y, self.G, self.TP, self.UT, self.UP,
+                       self.UTHR, self.hmax, of, oL, oV)
+        else:
+            of, oL, oV, y = self._reference(time, lmt, u, frequency, y)
+        self._y = y
+        self._last = (lmt[-1], u[-1], frequency[-1])
+        self._time = float(time[-1])
+        return self._result(time, of, oL, oV, u, frequency)
+
+    def _result(self, time, of, oL, oV, u, frequency):
+        bad_num = ~(np.isfinite(of) & np.isfinite(oL) & np.isfinite(oV))
+        warnings = []
+        if bad_num.any():
+            warnings.append("non-finite values were replaced by 0")
+            of = np.where(np.isfinite(of), of, 0.0)
+            oL = np.where(np.isfinite(oL), oL, 0.0)
+            oV = np.where(np.isfinite(oV), oV, 0.0)
+        rng = _ranges(time, oL)
+        if rng:
+            warnings.append("fascicle length outside 0.5..1.8 L0 during " + ", ".join(
+                f"{a:g}-{b:g} s" for a, b in rng))
+        return SimResult(time=time, force=of * self.f0, activation=u, force_f0=of,
+                         fascicle_length=oL, fascicle_velocity=oV,
+                         frequency=frequency if self.needs_frequency else None,
+                         out_of_range=bool(rng), out_of_range_intervals=rng,
+                         warnings=warnings)
+
+    def _reference(self, time, lmt, u, freq, y0):
+        from scipy.integrate import solve_ivp
+        G, TP, UT, UP, UTHR = self.G, self.TP, self.UT, self.UP, self.UTHR
+        n = time.shape[0]
+        if n == 1:
+            fse = K.tendon(G, lmt[0], y0[0])[0]
+            return np.array([fse]), np.array([y0[0]]), np.array([y0[1]]), y0
+
+        def fun(t, y):
+            return K.ref_rhs(t, y, time, lmt, u, freq, G, TP, UT, UP, UTHR)
+
+        def jac(t, y):
+            return K.ref_jac(t, y, time, lmt, u, freq, G, TP, UT, UP, UTHR)
+        dtmin = float(np.min(np.diff(time)))
+        sol = solve_ivp(fun, (time[0], time[-1]), y0, method="Radau", jac=jac,
+                        t_eval=time, rtol=self.rtol, atol=self.atol,
+                        max_step=min(1e-3, dtmin), first_step=min(1e-6, dtmin))
+        if sol.status != 0 or sol.y.shape[1] != n:
+            raise ModelError(f"reference solver failed: {sol.message}")
+        Y = sol.y
+        of = np.array([K.tendon(G, lmt[k], Y[0, k])[0] for k in range(n)])
+        return of, Y[0].copy(), Y[1].copy(), Y[:, -1].copy()
