@@ -3,7 +3,11 @@ import os
 import sys
 from pathlib import Path
 
+import tempfile
+
 os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
+# Recent files and other QSettings go to a throw-away folder, never the user's.
+os.environ["XDG_CONFIG_HOME"] = tempfile.mkdtemp(prefix="vm-test-config-")
 
 import pytest  # noqa: E402
 
