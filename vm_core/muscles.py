@@ -125,13 +125,14 @@ class Muscle:
     def to_dict(self) -> dict:
         return {"name": self.name, "mass": self.mass, "L0": self.L0, "L0T": self.L0T,
                 "Lpath": self.Lpath, "Ur": self.Ur,
-                "fiber_types": {n: a.to_dict() for n, a in self.alloc.items()}}
+                "fiber_types": {n: a.to_dict() for n, a in self.alloc.items() if a.used}}
 
     @classmethod
     def from_dict(cls, d: dict) -> "Muscle":
         m = cls(str(d.get("name", "")), float(d["mass"]), float(d["L0"]), float(d["L0T"]),
                 float(d["Lpath"]), float(d["Ur"]))
-        m.alloc = {n: Allocation.from_dict(a) for n, a in d.get("fiber_types", {}).items()}
+        m.alloc = {n: Allocation.from_dict(a) for n, a in d.get("fiber_types", {}).items()
+                   if a.get("fraction") or a.get("n_units")}
         return m
 
     def copy(self) -> "Muscle":

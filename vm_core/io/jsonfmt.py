@@ -62,7 +62,7 @@ def muscles_to_json(mdb: MuscleDatabase, target) -> dict:
     for m in mdb.saved_muscles():
         d = m.to_dict()
         order = cols + [n for n in m.alloc if n not in cols]
-        d["fiber_types"] = {n: m.alloc[n].to_dict() for n in order if n in m.alloc}
+        d["fiber_types"] = {n: m.alloc[n].to_dict() for n in order if n in m.alloc and m.alloc[n].used}
         der = mdb.derived(m)
         d["derived"] = {"pcsa_cm2": der.pcsa, "F0_N": der.f0, "Lmax_L0": der.lmax}
         muscles.append(d)

@@ -207,7 +207,8 @@ def read_muscles(mat: dict, path):
                 if len(units) < n:
                     units += [0.0] * (n - len(units))
                 meth, g = parse_method(methods[j]) if j < len(methods) else ("default", 0.0)
-                m.alloc[name] = Allocation(p, n, units, meth, g)
+                if p or n:  # a 0/0 column is the same as no allocation
+                    m.alloc[name] = Allocation(p, n, units, meth, g)
             stored.append({k: mat_number(e[k]) for k in ("Muscle_PCSA", "F0", "Lmax")
                            if k in e.dtype.names and np.asarray(e[k]).size == 1})
             mdb.muscles.append(m)
@@ -223,10 +224,10 @@ def write_muscles(mdb: MuscleDatabase, path, ft_file: str) -> None:
     muscles = mdb.saved_muscles()
     extra = [n for m in muscles for n, a in m.alloc.items() if n not in cols and a.used]
     cols = cols + list(dict.fromkeys(extra))
-    max_units = max([m.allocation(c).n_units for m in muscles for c in cols] + [0])
     records = []
     for m in muscles:
         d = mdb.derived(m)
+        max_units = max([m.allocation(c).n_units for c in cols] + [0])  # per muscle, as the original
         unit = np.zeros((max_units, len(cols)))
         for j, c in enumerate(cols):
             a = m.allocation(c)
