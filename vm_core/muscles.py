@@ -153,14 +153,25 @@ def muscle_pcsa(mass: float, L0: float) -> float:
     return mass / (DENSITY * L0) if L0 > 0 else float("nan")
 
 
+def _softplus(x: float) -> float:
+    """ln(exp(x) + 1) without overflow."""
+    return x + math.log1p(math.exp(-x)) if x > 0 else math.log1p(math.exp(x))
+
+
 def muscle_lmax(Lpath: float, L0: float, L0T: float, general: GeneralParameters) -> float:
     """Maximal fascicle length in L0: the tendon carries only the passive
-    force at Lmax (SPEC 2.1)."""
+    force at Lmax (SPEC 2.1).  NaN when the parameters make it undefined."""
     g = general
-    p = g.c1 * g.k1 * math.log(math.exp((1 - g.Lr1) / g.k1) + 1)
-    e = math.exp(p / (g.cT * g.kT)) - 1
-    lse = g.kT * math.log(e) + g.LrT if e > 0 else g.LrT
-    return (Lpath - L0T * lse) / L0 if L0 > 0 else float("nan")
+    try:
+        p = g.c1 * g.k1 * _softplus((1 - g.Lr1) / g.k1)
+        y = p / (g.cT * g.kT)
+        if not y > 0 or not L0 > 0:
+            return float("nan")
+        # ln(exp(y) - 1), stable for large and small y
+        lse = g.kT * (y + math.log(-math.expm1(-y))) + g.LrT
+        return (Lpath - L0T * lse) / L0
+    except (ZeroDivisionError, OverflowError, ValueError):
+        return float("nan")
 
 
 def derived(muscle: Muscle, general: GeneralParameters) -> Derived:

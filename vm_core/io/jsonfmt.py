@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 from pathlib import Path
 
@@ -64,7 +65,8 @@ def muscles_to_json(mdb: MuscleDatabase, target) -> dict:
         order = cols + [n for n in m.alloc if n not in cols]
         d["fiber_types"] = {n: m.alloc[n].to_dict() for n in order if n in m.alloc and m.alloc[n].used}
         der = mdb.derived(m)
-        d["derived"] = {"pcsa_cm2": der.pcsa, "F0_N": der.f0, "Lmax_L0": der.lmax}
+        d["derived"] = {k: (v if math.isfinite(v) else None)
+                        for k, v in (("pcsa_cm2", der.pcsa), ("F0_N", der.f0), ("Lmax_L0", der.lmax))}
         muscles.append(d)
     return {
         "format": MUSCLE_FORMAT,
