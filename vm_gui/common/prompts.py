@@ -15,6 +15,19 @@ DB_FILTER = "Virtual Muscle databases (*.json *.mat);;JSON (*.json);;MATLAB .mat
 SAVE_FILTER = "JSON (*.json);;MATLAB .mat (*.mat)"
 
 
+def _with_extension(path: str, filters: str, selected: str = "") -> str:
+    """Append the selected filter's extension unless *path* already ends with
+    one of the extensions that *filters* name (e.g. ``*.json``, ``*.png``)."""
+    import re
+    exts = [e.lower() for e in re.findall(r"\*(\.[\w.]+)", filters or "")]
+    if not exts:
+        return path
+    if path.lower().endswith(tuple(exts)):
+        return path
+    chosen = re.findall(r"\*(\.[\w.]+)", selected or "")
+    return path + (chosen[0] if chosen else exts[0])
+
+
 class PromptService:
     """Real dialogs.  Every method returns the user's answer (None = cancelled)."""
 
@@ -61,9 +74,7 @@ class PromptService:
         path, selected = QFileDialog.getSaveFileName(self.parent, title, suggested, filters)
         if not path:
             return None
-        if not path.lower().endswith((".json", ".mat")):
-            path += ".mat" if "mat" in (selected or "") else ".json"
-        return path
+        return _with_extension(path, filters, selected)
 
     def unsaved_changes(self, name: str) -> str | None:
         """'save', 'discard' or None (cancel)."""

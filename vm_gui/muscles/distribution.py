@@ -1,0 +1,290 @@
+"""The manual distribution window: one muscle's motor units by fiber type.
+
+The totals table shows each fiber type's fraction P, unit count N and
+apportioning method; editing P (or N) re-apportions by the type's method.
+The units table shows each unit's PCSA fraction; editing one makes the type
+'manual' and its P the sum of its units (SPEC 2.2; the core does both).
+Edits go through the main window's undo stack.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pyqtgraph as pg
+from PySide6.QtCore import QAbstractTableModel, QModelIndex, Qt
+from PySide6.QtGui import QBrush, QColor, QKeySequence, QShortcut
+from PySide6.QtWidgets import (QAbstractItemView, QDialog, QHBoxLayout, QLabel, QPushButton, QSplitter,
+                               QTableView, QVBoxLayout)
+
+from vm_core import commands as C
+from vm_core.muscles import RECRUITMENT
+
+from .preview import PALETTE
+
+TOTAL_COLUMNS = [("fraction", "Total PCSA (P)", "Fraction of the muscle's PCSA given to this fiber type; "
+                  "editing it re-apportions the units by the type's method"),
+                 ("n_units", "Units (N)", "Number of motor units; editing it re-apportions"),
+                 ("method", "Method", "Apportioning method (Muscles → Apportion to change it); read-only")]
+
+
+class _Base(QAbstractTableModel):
+    def __init__(self, dialog):
+        super().__init__(dialog)
+        self.dialog = dialog
+        self.invalid = {}
+
+    @property
+    def muscle(self):
+        return self.dialog.muscle
+
+    @property
+    def fts(self):
+        return self.dialog.fiber_types()
+
+    def reset(self):
+        self.beginResetModel()
+        self.endResetModel()
+
+
+class TotalsModel(_Base):
+    """Rows: fiber types; columns: P, N, method."""
+
+    def rowCount(self, parent=QModelIndex()):
+        return 0 if parent.isValid() else len(self.fts)
+
+    def columnCount(self, parent=QModelIndex()):
+        return 0 if parent.isValid() else len(TOTAL_COLUMNS)
+
+    def headerData(self, s, o, role=Qt.DisplayRole):
+        if o == Qt.Horizontal and s < len(TOTAL_COLUMNS):
+            if role == Qt.DisplayRole:
+                return TOTAL_COLUMNS[s][1]
+            if role == Qt.ToolTipRole:
+                return TOTAL_COLUMNS[s][2]
+        if o == Qt.Vertical and role == Qt.DisplayRole and s < len(self.fts):
+            return self.fts[s]
+        return None
+
+    def data(self, index, role=Qt.DisplayRole):
+        if not index.isValid():
+            return None
+        ft = self.fts[index.row()]
+        a = self.muscle.allocation(ft)
+        key = TOTAL_COLUMNS[index.column()][0]
+        if role in (Qt.DisplayRole, Qt.EditRole):
+            return {"fraction": f"{a.fraction:.6g}", "n_units": str(a.n_units), "method": a.method_string}[key]
+        if role == Qt.BackgroundRole and (index.row(), key) in self.invalid:
+            return QBrush(QColor(255, 200, 200))
+        if role == Qt.ToolTipRole and (index.row(), key) in self.invalid:
+            return "Refused: " + self.invalid[(index.row(), key)]
+        return None
+
+    def flags(self, index):
+        f = Qt.ItemIsEnabled | Qt.ItemIsSelectable
+        if TOTAL_COLUMNS[index.column()][0] != "method":
+            f |= Qt.ItemIsEditable
+        return f
+
+    def setData(self, index, value, role=Qt.EditRole):
+        if role != Qt.EditRole:
+            return False
+        ft = self.fts[index.row()]
+        key = TOTAL_COLUMNS[index.column()][0]
+        a = self.muscle.allocation(ft)
+        d = self.dialog
+        if key == "fraction":
+            cmd = C.SetAllocation(d.mdb, d.row, ft, str(value), None)
+        else:
+            cmd = C.SetAllocation(d.mdb, d.row, ft, a.fraction, str(value).strip())
+        return d.apply(cmd, self, (index.row(), key))
+
+
+class UnitsModel(_Base):
+    """Rows: unit number; columns: fiber types."""
+
+    def rowCount(self, parent=QModelIndex()):
+        if parent.isValid():
+            return 0
+        return max([self.muscle.allocation(ft).n_units for ft in self.fts] + [0])
+
+    def columnCount(self, parent=QModelIndex()):
+        return 0 if parent.isValid() else len(self.fts)
+
+    def headerData(self, s, o, role=Qt.DisplayRole):
+        if role != Qt.DisplayRole:
+            return None
+        if o == Qt.Horizontal:
+            return self.fts[s] if s < len(self.fts) else None
+        return f"Unit {s + 1}"
+
+    def data(self, index, role=Qt.DisplayRole):
+        if not index.isValid():
+            return None
+        ft = self.fts[index.column()]
+        a = self.muscle.allocation(ft)
+        k = index.row()
+        if role in (Qt.DisplayRole, Qt.EditRole):
+            return f"{a.units[k]:.6g}" if k < len(a.units) else ""
+        if role == Qt.BackgroundRole:
+            if (k, ft) in self.invalid:
+                return QBrush(QColor(255, 200, 200))
+            if k >= a.n_units:
+                return QBrush(QColor(235, 235, 235))
+        if role == Qt.ToolTipRole:
+            if (k, ft) in self.invalid:
+                return "Refused: " + self.invalid[(k, ft)]
+            if k < a.n_units:
+                return f"PCSA of unit {k + 1} of {ft}, as a fraction of the whole muscle's PCSA"
+        return None
+
+    def flags(self, index):
+        f = Qt.ItemIsEnabled | Qt.ItemIsSelectable
+        ft = self.fts[index.column()]
+        if index.row() < self.muscle.allocation(ft).n_units:
+            f |= Qt.ItemIsEditable
+        return f
+
+    def setData(self, index, value, role=Qt.EditRole):
+        if role != Qt.EditRole:
+            return False
+        ft = self.fts[index.column()]
+        if str(value) == self.data(index):
+            return False
+        d = self.dialog
+        return d.apply(C.SetUnit(d.mdb, d.row, ft, index.row(), str(value)), self, (index.row(), ft))
+
+
+class ManualDistributionDialog(QDialog):
+    """Edit the unit PCSAs of muscle *row* of ``window.mdb``."""
+
+    def __init__(self, window, row: int):
+        super().__init__(window)
+        self.window = window
+        self.row = row
+        self.setModal(False)
+        self.resize(900, 620)
+        lay = QVBoxLayout(self)
+        self.heading = QLabel()
+        lay.addWidget(self.heading)
+        self.totals = TotalsModel(self)
+        self.units = UnitsModel(self)
+        self.totals_view = QTableView()
+        self.totals_view.setModel(self.totals)
+        self.units_view = QTableView()
+        self.units_view.setModel(self.units)
+        for v in (self.totals_view, self.units_view):
+            v.setEditTriggers(QAbstractItemView.DoubleClicked | QAbstractItemView.EditKeyPressed
+                              | QAbstractItemView.AnyKeyPressed | QAbstractItemView.SelectedClicked)
+            v.horizontalHeader().setDefaultSectionSize(110)
+        self.plot = pg.PlotWidget()
+        self.plot.setLabel("left", "Unit PCSA (fraction of muscle)")
+        self.plot.setLabel("bottom", "Motor unit, in recruitment order")
+        self.plot.showGrid(y=True, alpha=0.25)
+        self.legend = self.plot.addLegend(offset=(10, 5))
+        self.thr_view = pg.ViewBox()
+        self.plot.getPlotItem().showAxis("right")
+        self.plot.getPlotItem().scene().addItem(self.thr_view)
+        self.plot.getPlotItem().getAxis("right").linkToView(self.thr_view)
+        self.plot.getPlotItem().getAxis("right").setLabel("Recruitment threshold (activation)")
+        self.thr_view.setXLink(self.plot.getPlotItem())
+        self.plot.getPlotItem().vb.sigResized.connect(
+            lambda: self.thr_view.setGeometry(self.plot.getPlotItem().vb.sceneBoundingRect()))
+        split = QSplitter(Qt.Vertical)
+        split.addWidget(self.totals_view)
+        split.addWidget(self.units_view)
+        split.addWidget(self.plot)
+        split.setSizes([130, 220, 260])
+        lay.addWidget(split, 1)
+        self.note = QLabel()
+        self.note.setWordWrap(True)
+        lay.addWidget(self.note)
+        buttons = QHBoxLayout()
+        self.undo_button = QPushButton("Undo")
+        self.undo_button.clicked.connect(window.undo_stack.undo)
+        self.redo_button = QPushButton("Redo")
+        self.redo_button.clicked.connect(window.undo_stack.redo)
+        close = QPushButton("Close")
+        close.clicked.connect(self.close)
+        buttons.addWidget(self.undo_button)
+        buttons.addWidget(self.redo_button)
+        buttons.addStretch(1)
+        buttons.addWidget(close)
+        lay.addLayout(buttons)
+        QShortcut(QKeySequence.Undo, self, window.undo_stack.undo)
+        QShortcut(QKeySequence.Redo, self, window.undo_stack.redo)
+        self.refresh()
+
+    @property
+    def mdb(self):
+        return self.window.mdb
+
+    @property
+    def muscle(self):
+        return self.mdb.muscles[self.row]
+
+    def fiber_types(self) -> list[str]:
+        return self.mdb.columns()
+
+    def apply(self, cmd, model, cell) -> bool:
+        ok = self.window.run(cmd)
+        if not ok:
+            model.invalid[cell] = self.window.statusBar().currentMessage()
+            self.note.setText("Refused: " + model.invalid[cell])
+            model.layoutChanged.emit()
+            return False
+        model.invalid.pop(cell, None)
+        return True
+
+    def refresh(self):
+        if self.row >= len(self.mdb.muscles):
+            self.close()
+            return
+        m = self.muscle
+        self.setWindowTitle(f"Unit PCSAs of {m.name or '(unnamed)'} — Virtual Muscle Muscles")
+        self.heading.setText(f"<b>{m.name or '(unnamed muscle)'}</b>: motor units by fiber type "
+                             "(fractions of the whole muscle's PCSA)")
+        self.totals.reset()
+        self.units.reset()
+        self.undo_button.setEnabled(self.window.undo_stack.canUndo())
+        self.redo_button.setEnabled(self.window.undo_stack.canRedo())
+        self._draw()
+
+    def bars(self):
+        """(fiber type, unit PCSA) of every unit in recruitment order, and the
+        thresholds of the natural strategies (None when not available)."""
+        m = self.muscle
+        order = [(ft, u) for ft in self.fiber_types() for u in m.allocation(ft).units
+                 if m.allocation(ft).fraction > 0]
+        thresholds = None
+        strat = self.mdb.recruitment
+        if strat in ("natural-discrete-bc", "natural-discrete") and m.name:
+            try:
+                from vm_core.model.spec import from_database
+                spec = from_database(self.mdb, m.name, recruitment=strat)
+                thresholds = list(spec.unit_threshold)
+                if len(thresholds) != len(order):
+                    thresholds = None
+            except Exception as e:  # a muscle that cannot become a model yet
+                thresholds = None
+                self.note.setText(f"Thresholds not shown: {e}")
+        return order, thresholds
+
+    def _draw(self):
+        self.plot.clear()
+        self.legend.clear()
+        self.thr_view.clear()
+        order, thr = self.bars()
+        fts = list(dict.fromkeys(ft for ft, _u in order))
+        for j, ft in enumerate(fts):
+            xs = [k + 1 for k, (f, _u) in enumerate(order) if f == ft]
+            ys = [u for f, u in order if f == ft]
+            col = PALETTE[j % len(PALETTE)]
+            self.plot.addItem(pg.BarGraphItem(x=xs, height=ys, width=0.7, brush=pg.mkBrush(*col, 180),
+                                              name=ft))
+            self.legend.addItem(pg.BarGraphItem(x=[0], height=[0], width=0.7, brush=pg.mkBrush(*col, 180)), ft)
+        if thr is not None:
+            sc = pg.ScatterPlotItem(x=np.arange(1, len(thr) + 1), y=thr, symbol="o", size=8,
+                                    brush=pg.mkBrush(0, 0, 0), pen=pg.mkPen(None))
+            self.thr_view.addItem(sc)
+            self.thr_view.setYRange(0, 1)
+            self.legend.addItem(sc, f"threshold ({RECRUITMENT[self.mdb.recruitment][0]})")
+        self.plot.getPlotItem().getAxis("right").setStyle(showValues=thr is not None)

@@ -1,0 +1,112 @@
+"""Model menu: export muscles to a runnable model file, rebuild an existing one.
+
+The model files are written by the core (``vm_core.export_models`` and
+``vm_core.rebuild_models``); this module only asks the questions.
+"""
+from __future__ import annotations
+
+import os
+
+MODEL_FILTER = "Virtual Muscle model (*.json);;All files (*)"
+
+
+def _core_function(window, name):
+    try:
+        import vm_core
+        return getattr(vm_core, name)
+    except (ImportError, AttributeError) as e:
+        window.prompts.error("Model building not available", f"the simulator is not installed ({e})")
+        return None
+
+
+def export_model(window) -> str | None:
+    """Export the selected named muscles (asks for one when none is selected).
+    Returns the file written, or None."""
+    mdb = window.mdb
+    rows = [r for r in window.selected_rows() if mdb.muscles[r].name]
+    names = [mdb.muscles[r].name for r in rows]
+    if not names:
+        all_names = [m.name for m in mdb.muscles if m.name]
+        if not all_names:
+            window.prompts.error("Export model", "No named muscle to export")
+            return None
+        ans = window.prompts.item("Export model", "Muscle to export:", all_names)
+        if ans is None:
+            return None
+        names = [ans]
+    indices = [mdb.index(n) for n in names]
+    if not window.confirm_checks(indices, what="export"):
+        return None
+    fn = _core_function(window, "export_models")
+    if fn is None:
+        return None
+    base = names[0] if len(names) == 1 else "muscles"
+    folder = os.path.dirname(mdb.path) if mdb.path else os.getcwd()
+    suggested = os.path.join(folder, "".join(c if c.isalnum() or c in "-_" else "_" for c in base)
+                             + ".model.json")
+    path = window.prompts.save_file("Export model", MODEL_FILTER, suggested)
+    if not path:
+        return None
+    try:
+        warnings = fn(mdb, names, path, recruitment=mdb.recruitment, outputs=list(mdb.outputs))
+    except Exception as e:  # the core's ModelError / ValidationError / OSError
+        window.prompts.error("Cannot export the model", str(e))
+        return None
+    msg = f"Exported {', '.join(names)} ({mdb.recruitment}) to {path}"
+    if warnings:
+        window.prompts.warning("Exported with warnings", "\n".join(map(str, warnings)))
+    window.statusBar().showMessage(msg, 10000)
+    return path
+
+
+def rebuild_model(window):
+    """Regenerate the muscles of a model file whose names match this database.
+    Returns the core's report (rebuilt and untouched names) or None."""
+    path = window.prompts.open_file("Rebuild existing model", MODEL_FILTER)
+    if not path:
+        return None
+    fn = _core_function(window, "rebuild_models")
+    if fn is None:
+        return None
+    mdb = window.mdb
+    in_file = None
+    try:
+        import vm_core
+        in_file = _model_names(vm_core, path)
+    except Exception:
+        in_file = None
+    if in_file is not None:
+        idx = [mdb.index(n) for n in in_file if n in mdb]
+        if idx and not window.confirm_checks(idx, what="rebuild"):
+            return None
+    try:
+        report = fn(path, mdb, recruitment=mdb.recruitment)
+    except Exception as e:
+        window.prompts.error("Cannot rebuild the model", str(e))
+        return None
+    window.prompts.info("Rebuild existing model", _report_text(path, report))
+    return report
+
+
+def _model_names(vm_core, path):
+    f = getattr(vm_core, "model_names", None)
+    if f is None:
+        from vm_core import model as _m
+        f = getattr(_m, "model_names", None)
+    return None if f is None else list(f(path))
+
+
+def _report_text(path, report) -> str:
+    if isinstance(report, dict):
+        rebuilt = report.get("rebuilt", [])
+        kept = report.get("kept", report.get("unchanged", report.get("not_found", [])))
+        lines = [f"{path}:", "Rebuilt: " + (", ".join(rebuilt) or "none")]
+        if kept:
+            lines.append("Left as they were (no muscle of that name here): " + ", ".join(kept))
+        return "\n".join(lines)
+    rebuilt = getattr(report, "rebuilt", None)
+    if rebuilt is not None:
+        kept = getattr(report, "kept", None) or getattr(report, "unchanged", None) or []
+        return "\n".join([f"{path}:", "Rebuilt: " + (", ".join(rebuilt) or "none")]
+                         + (["Left as they were: " + ", ".join(kept)] if kept else []))
+    return f"{path}: {report}"

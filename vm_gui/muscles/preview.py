@@ -1,0 +1,256 @@
+"""Preview of force responses, computed off the UI thread.
+
+Each edit or selection change schedules a job (debounced); the job works on
+a snapshot of the selected muscles and runs in a QThreadPool.  Every job
+carries a generation number: a result is drawn only when it belongs to the
+newest job, so a slow, stale result never overwrites a newer one.
+"""
+from __future__ import annotations
+
+import time
+import traceback
+
+import pyqtgraph as pg
+from PySide6.QtCore import QCoreApplication, QEventLoop, QObject, QRunnable, QThreadPool, QTimer, Signal
+from PySide6.QtWidgets import (QCheckBox, QComboBox, QHBoxLayout, QLabel, QPushButton, QSplitter,
+                               QVBoxLayout, QWidget)
+from PySide6.QtCore import Qt
+
+from vm_core.muscles import MuscleDatabase, OUTPUTS, RECRUITMENT
+from vm_gui.common.plotexport import EXPORT_FILTER, export_plot
+
+from . import preview_compute
+
+PALETTE = [(31, 119, 180), (214, 39, 40), (44, 160, 44), (148, 103, 189), (255, 127, 14),
+           (23, 190, 207), (140, 86, 75), (227, 119, 194)]
+DASHES = [Qt.SolidLine, Qt.DashLine, Qt.DotLine, Qt.DashDotLine]
+MAX_MUSCLES = 6
+DEBOUNCE_MS = 30
+
+
+class _Signals(QObject):
+    done = Signal(int, object)
+
+
+class _Job(QRunnable):
+    def __init__(self, gen, job, fn, signals):
+        super().__init__()
+        self.gen, self.job, self.fn, self.signals = gen, job, fn, signals
+        self.setAutoDelete(True)
+
+    def run(self):
+        t0 = time.perf_counter()
+        try:
+            res = self.fn(self.job)
+        except Exception as e:  # reported in the panel, never raised into Qt
+            res = {"error": f"{type(e).__name__}: {e}", "trace": traceback.format_exc()}
+        res["seconds"] = time.perf_counter() - t0
+        self.signals.done.emit(self.gen, res)
+
+
+class PreviewPanel(QWidget):
+    """Force-response preview of the selected muscles.
+
+    Attributes
+    ----------
+    compute_fn : callable
+        ``compute_fn(job) -> result``; replaceable in tests.
+    generation : int
+        Number of the newest job; ``drawn_generation`` is the one shown.
+    """
+
+    def __init__(self, window):
+        super().__init__(window)
+        self.window = window
+        self.compute_fn = preview_compute.compute
+        self.generation = 0
+        self.drawn_generation = 0
+        self.dropped = 0
+        self.last_result = None
+        self.pool = QThreadPool(self)
+        self.pool.setMaxThreadCount(2)
+        self.signals = _Signals(self)
+        self.signals.done.connect(self._on_done)
+        self._timer = QTimer(self)
+        self._timer.setSingleShot(True)
+        self._timer.setInterval(DEBOUNCE_MS)
+        self._timer.timeout.connect(self._start_job)
+        self._closed = False
+
+        lay = QVBoxLayout(self)
+        lay.setContentsMargins(0, 0, 0, 0)
+        bar = QHBoxLayout()
+        bar.addWidget(QLabel("Preview:"))
+        self.protocol = QComboBox()
+        for key, label, tip in preview_compute.PROTOCOLS:
+            self.protocol.addItem(label, key)
+            self.protocol.setItemData(self.protocol.count() - 1, tip, Qt.ToolTipRole)
+        self.protocol.setToolTip("Test response to compute for the selected muscles")
+        self.protocol.currentIndexChanged.connect(lambda _i: self.request())
+        bar.addWidget(self.protocol)
+        bar.addWidget(QLabel("Strategy:"))
+        self.strategy = QComboBox()
+        self.strategy.addItem("Database strategy", "db")
+        for key, (label, _o) in RECRUITMENT.items():
+            self.strategy.addItem(label, key)
+        self.strategy.addItem("All four (overlay)", "all")
+        self.strategy.setToolTip("Recruitment strategy of the preview; 'All four' overlays them")
+        self.strategy.currentIndexChanged.connect(lambda _i: self.request())
+        bar.addWidget(self.strategy)
+        self.show_outputs = QCheckBox("Additional outputs")
+        self.show_outputs.setChecked(True)
+        self.show_outputs.setToolTip("Plot the chosen additional outputs (Model → Additional Outputs) below")
+        self.show_outputs.toggled.connect(lambda _c: self.request())
+        bar.addWidget(self.show_outputs)
+        bar.addStretch(1)
+        self.status = QLabel("")
+        bar.addWidget(self.status)
+        self.export_button = QPushButton("Export plot…")
+        self.export_button.setToolTip("Save the force plot as PNG, SVG or CSV")
+        self.export_button.clicked.connect(self.export)
+        bar.addWidget(self.export_button)
+        lay.addLayout(bar)
+
+        pg.setConfigOptions(antialias=True, background="w", foreground="k")
+        self.plot = pg.PlotWidget()
+        self.plot.setLabel("left", "Force", units="N")
+        self.plot.setLabel("bottom", "Time", units="s")
+        self.plot.showGrid(x=True, y=True, alpha=0.25)
+        self.legend = self.plot.addLegend(offset=(10, 5))
+        self.extra = pg.PlotWidget()
+        self.extra.setLabel("left", "Outputs")
+        self.extra.setLabel("bottom", "Time", units="s")
+        self.extra.showGrid(x=True, y=True, alpha=0.25)
+        self.extra_legend = self.extra.addLegend(offset=(10, 5))
+        self.extra.setXLink(self.plot)
+        self.split = QSplitter(Qt.Vertical)
+        self.split.addWidget(self.plot)
+        self.split.addWidget(self.extra)
+        self.split.setSizes([300, 120])
+        self.extra.hide()
+        lay.addWidget(self.split, 1)
+
+    # ------------------------------------------------------------ jobs
+    def strategies(self) -> list[str]:
+        k = self.strategy.currentData()
+        if k == "db":
+            return [self.window.mdb.recruitment]
+        if k == "all":
+            return list(RECRUITMENT)
+        return [k]
+
+    def make_job(self) -> dict | None:
+        """A snapshot of what to compute (the core objects are copied)."""
+        mdb = self.window.mdb
+        rows = [r for r in self.window.selected_rows() if mdb.muscles[r].name][:MAX_MUSCLES]
+        if not rows:
+            return None
+        snap = MuscleDatabase(mdb.fiber_type_db.copy(), [mdb.muscles[r].copy() for r in rows],
+                              fiber_type_path=mdb.fiber_type_path)
+        snap.recruitment = mdb.recruitment
+        snap.outputs = list(mdb.outputs)
+        outputs = list(mdb.outputs) if self.show_outputs.isChecked() else []
+        return {"db": snap, "names": [m.name for m in snap.muscles], "strategies": self.strategies(),
+                "protocol": self.protocol.currentData(), "outputs": outputs}
+
+    def request(self, immediate: bool = False):
+        """Schedule a recomputation (debounced)."""
+        if self._closed:
+            return
+        if immediate:
+            self._timer.stop()
+            self._start_job()
+        else:
+            self._timer.start()
+
+    def _start_job(self):
+        if self._closed:
+            return
+        job = self.make_job()
+        self.generation += 1
+        gen = self.generation
+        if job is None:
+            self._draw(gen, {"curves": [], "extra": [], "notes": ["select a named muscle to preview it"]})
+            return
+        self.status.setText("computing…")
+        self.pool.start(_Job(gen, job, self.compute_fn, self.signals))
+
+    def _on_done(self, gen: int, result):
+        if self._closed:
+            return
+        if gen != self.generation or gen < self.drawn_generation:
+            self.dropped += 1  # stale: a newer job is pending or drawn
+            return
+        self._draw(gen, result)
+
+    def busy(self) -> bool:
+        return self._timer.isActive() or self.drawn_generation < self.generation
+
+    def wait_for_idle(self, timeout: float = 60.0) -> bool:
+        """Process events until the newest job is drawn; False on timeout."""
+        end = time.monotonic() + timeout
+        while self.busy():
+            if time.monotonic() > end:
+                return False
+            self.pool.waitForDone(10)
+            QCoreApplication.processEvents(QEventLoop.AllEvents, 20)
+        return True
+
+    def shutdown(self):
+        self._closed = True
+        self._timer.stop()
+        self.pool.clear()
+        self.pool.waitForDone(30000)
+
+    # ------------------------------------------------------------- draw
+    def _draw(self, gen: int, result: dict):
+        self.drawn_generation = gen
+        self.last_result = result
+        self.plot.clear()
+        self.extra.clear()
+        if self.legend is not None:
+            self.legend.clear()
+        self.extra_legend.clear()
+        if "error" in result:
+            self.status.setText("preview failed")
+            self.status.setToolTip(result["error"])
+            self.window.statusBar().showMessage("Preview: " + result["error"], 10000)
+            t = pg.TextItem(result["error"], color=(180, 0, 0), anchor=(0, 0))
+            self.plot.addItem(t)
+            t.setPos(0, 0)
+            return
+        xl = result.get("xlabel", ("Time", "s"))
+        self.plot.setLabel("bottom", xl[0], units=xl[1])
+        self.extra.setLabel("bottom", xl[0], units=xl[1])
+        self.plot.setLabel("left", *result.get("ylabel", ("Force", "N")))
+        muscles = list(dict.fromkeys(c["muscle"] for c in result["curves"]))
+        strategies = list(dict.fromkeys(c["strategy"] for c in result["curves"]))
+        for c in result["curves"]:
+            col = PALETTE[muscles.index(c["muscle"]) % len(PALETTE)]
+            dash = DASHES[strategies.index(c["strategy"]) % len(DASHES)]
+            pen = pg.mkPen(color=col, width=2, style=dash)
+            self.plot.plot(c["x"], c["y"], pen=pen, name=c["label"])
+        for k, c in enumerate(result.get("extra", [])):
+            col = PALETTE[(k + 3) % len(PALETTE)]
+            self.extra.plot(c["x"], c["y"], pen=pg.mkPen(color=col, width=1.5), name=c["label"])
+        self.extra.setVisible(bool(result.get("extra")))
+        notes = result.get("notes", [])
+        secs = result.get("seconds")
+        txt = f"{secs * 1000:.0f} ms" if secs is not None else ""
+        self.status.setText("; ".join([*notes[:1], txt]).strip("; "))
+        self.status.setToolTip("\n".join(notes))
+
+    def export(self):
+        p = self.window.prompts.save_file("Export preview plot", EXPORT_FILTER,
+                                          "preview.png")
+        if not p:
+            return None
+        if not p.lower().endswith((".png", ".svg", ".csv")):
+            p += ".png"
+        try:
+            export_plot(self.plot, p)
+        except (OSError, ValueError) as e:
+            self.window.prompts.error("Cannot export the plot", str(e))
+            return None
+        self.window.statusBar().showMessage(f"Plot written to {p}", 8000)
+        return p
