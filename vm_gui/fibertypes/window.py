@@ -1,0 +1,689 @@
+"""The fiber-type editor's main window (the original's main descriptor window).
+
+A thin view over a core :class:`~vm_core.fibertypes.FiberTypeDatabase`: every
+edit becomes a core command on :attr:`FiberTypesWindow.undo_stack`, every
+question goes through :attr:`FiberTypesWindow.prompts`.
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+from PySide6.QtCore import Qt, Signal
+from PySide6.QtGui import QAction, QKeySequence, QUndoStack
+from PySide6.QtWidgets import (QAbstractItemView, QApplication, QHBoxLayout, QLabel, QLineEdit,
+                               QMainWindow, QSplitter, QStyledItemDelegate, QPlainTextEdit,
+                               QTableView, QVBoxLayout, QWidget)
+
+from vm_core import commands as C
+from vm_core import shipped
+from vm_core.errors import VMError, ValidationError
+from vm_core.fibertypes import FiberType, FiberTypeDatabase, check_entry, check_general_entry
+from vm_core.io import load_fiber_types
+from vm_gui.common.plotexport import EXPORT_FILTER
+from vm_gui.common.prompts import DB_FILTER, SAVE_FILTER, PromptService
+from vm_gui.common.recent import RecentFiles
+from vm_gui.common.undo import push
+
+from . import helptexts
+from .curvespanel import CurvesPanel
+from .models import FiberTypeTableModel, edit_text, fmt
+
+APP_TITLE = "Virtual Muscle Fiber Types"
+RECENT_NAME = "vm-fibertypes"
+NEW_TEMPLATES = {
+    "Copy of the shipped feline database": shipped.FELINE,
+    "Copy of the shipped human database": shipped.HUMAN,
+    "Empty database": None,
+}
+
+
+@dataclass
+class Clipboard:
+    """The app's own fiber-type clipboard (not the system clipboard)."""
+
+    fiber_type: FiberType
+    sarcomere_length: float
+    source: str
+    imported: bool = False
+
+
+class CommentsDelegate(QStyledItemDelegate):
+    """Multi-line editor for the comments row; numbers use the default editor."""
+
+    def __init__(self, model, parent=None):
+        super().__init__(parent)
+        self.model = model
+
+    def createEditor(self, parent, option, index):
+        if self.model.attr(index.row()) == "comments":
+            e = QPlainTextEdit(parent)
+            e.setTabChangesFocus(True)
+            e.setObjectName("comments_editor")
+            return e
+        return super().createEditor(parent, option, index)
+
+    def setEditorData(self, editor, index):
+        if isinstance(editor, QPlainTextEdit):
+            editor.setPlainText(index.data(Qt.EditRole) or "")
+        else:
+            super().setEditorData(editor, index)
+
+    def setModelData(self, editor, model, index):
+        if isinstance(editor, QPlainTextEdit):
+            model.setData(index, editor.toPlainText(), Qt.EditRole)
+        else:
+            super().setModelData(editor, model, index)
+
+    def updateEditorGeometry(self, editor, option, index):
+        if isinstance(editor, QPlainTextEdit):
+            r = option.rect
+            r.setHeight(max(r.height(), 90))
+            editor.setGeometry(r)
+        else:
+            super().updateEditorGeometry(editor, option, index)
+
+
+class FiberTypesWindow(QMainWindow):
+    """Main window of ``vm-fibertypes``.
+
+    Parameters
+    ----------
+    db : FiberTypeDatabase, optional
+        Database to show; default an untitled copy of the shipped feline one.
+    prompts : PromptService, optional
+        Answers every question (tests pass :class:`ScriptedPrompts`).
+    """
+
+    #: emitted after every change of the database (edit, undo, redo, open)
+    databaseChanged = Signal()
+
+    def __init__(self, db: FiberTypeDatabase | None = None, prompts: PromptService | None = None,
+                 parent=None):
+        super().__init__(parent)
+        self.db = db if db is not None else shipped.open_untitled(shipped.FELINE)
+        self.prompts = prompts if prompts is not None else PromptService(self)
+        if getattr(self.prompts, "parent", None) is None:
+            self.prompts.parent = self
+        self.recent = RecentFiles(RECENT_NAME)
+        self.clipboard: Clipboard | None = None
+        self.coefficients_window = None
+        self.general_window = None
+        self.help_windows = {}
+        self.undo_stack = QUndoStack(self)
+        self.undo_stack.cleanChanged.connect(lambda clean: self.setWindowModified(not clean))
+        self.undo_stack.indexChanged.connect(self._stack_moved)
+        self._build_central()
+        self._build_menus()
+        self.statusBar().showMessage("Ready")
+        self.resize(1400, 900)
+        self.refresh()
+
+    # ------------------------------------------------------------------ layout
+    def _build_central(self):
+        self.sarcomere_edit = QLineEdit()
+        self.sarcomere_edit.setObjectName("sarcomere_length")
+        self.sarcomere_edit.setMaximumWidth(110)
+        self.sarcomere_edit.setToolTip(helptexts.MAIN_HELP["sarcomere_length"])
+        self.sarcomere_edit.editingFinished.connect(self._sarcomere_entered)
+        self._sarcomere_busy = False
+        self.clipboard_label = QLabel()
+        self.clipboard_label.setObjectName("clipboard_label")
+        self.file_label = QLabel()
+        self.file_label.setObjectName("file_label")
+
+        top = QHBoxLayout()
+        sl = QLabel("Optimal sarcomere length (um):")
+        sl.setToolTip(helptexts.MAIN_HELP["sarcomere_length"])
+        top.addWidget(sl)
+        top.addWidget(self.sarcomere_edit)
+        top.addSpacing(24)
+        top.addWidget(self.clipboard_label)
+        top.addStretch(1)
+        top.addWidget(self.file_label)
+
+        self.model = FiberTypeTableModel(self)
+        self.table = QTableView()
+        self.table.setObjectName("fiber_table")
+        self.table.setModel(self.model)
+        self.table.setItemDelegate(CommentsDelegate(self.model, self.table))
+        self.table.setSelectionBehavior(QAbstractItemView.SelectItems)
+        self.table.setSelectionMode(QAbstractItemView.ExtendedSelection)
+        self.table.setEditTriggers(QAbstractItemView.DoubleClicked | QAbstractItemView.EditKeyPressed
+                                   | QAbstractItemView.AnyKeyPressed | QAbstractItemView.SelectedClicked)
+        self.table.setHorizontalScrollMode(QAbstractItemView.ScrollPerPixel)
+        self.table.horizontalHeader().setDefaultSectionSize(120)
+        self.table.horizontalHeader().setMinimumSectionSize(80)
+        self.table.verticalHeader().setDefaultSectionSize(28)
+        self.table.setWordWrap(False)
+        self.table.selectionModel().selectionChanged.connect(lambda *_: self.update_curves())
+        self.table.horizontalHeader().sectionClicked.connect(lambda *_: self.update_curves())
+
+        self.curves = CurvesPanel()
+        self.curves.controlsChanged.connect(self.update_curves)
+        self.curves.export_button.clicked.connect(self.export_curves)
+
+        left = QWidget()
+        lv = QVBoxLayout(left)
+        lv.setContentsMargins(0, 0, 0, 0)
+        lv.addWidget(self.table)
+        hint = QLabel("Fiber types are columns: double-click or type to edit, Enter commits, Escape "
+                      "cancels, Tab moves on. Select columns to choose the curves drawn.")
+        hint.setWordWrap(True)
+        lv.addWidget(hint)
+
+        self.splitter = QSplitter(Qt.Horizontal)
+        self.splitter.addWidget(left)
+        self.splitter.addWidget(self.curves)
+        self.splitter.setStretchFactor(0, 2)
+        self.splitter.setStretchFactor(1, 3)
+        self.splitter.setSizes([560, 840])
+
+        central = QWidget()
+        v = QVBoxLayout(central)
+        v.addLayout(top)
+        v.addWidget(self.splitter, 1)
+        self.setCentralWidget(central)
+
+    def _action(self, menu, text, slot, shortcut=None, tip="", name=None):
+        a = QAction(text, self)
+        if shortcut is not None:
+            a.setShortcut(QKeySequence(shortcut))
+        if tip:
+            a.setStatusTip(tip)
+            a.setToolTip(tip)
+        a.setObjectName(name or "action_" + text.lower().replace(" ", "_").replace(".", "").replace("&", ""))
+        a.triggered.connect(lambda checked=False: slot())
+        menu.addAction(a)
+        return a
+
+    def _build_menus(self):
+        mb = self.menuBar()
+        f = mb.addMenu("&File")
+        self._action(f, "&New", self.new_database, QKeySequence.New, "Start a new fiber-type database")
+        self._action(f, "&Open...", self.open_database, QKeySequence.Open,
+                     "Open a fiber-type database (.json or original .mat)")
+        self.recent_menu = f.addMenu("Open &Recent")
+        self.recent_menu.setObjectName("menu_recent")
+        self.recent_menu.aboutToShow.connect(self._fill_recent)
+        self._fill_recent()
+        f.addSeparator()
+        self._action(f, "&Save", self.save, QKeySequence.Save, "Save the database")
+        self._action(f, "Save &As...", self.save_as, QKeySequence.SaveAs,
+                     "Save the database under a new name, as .json or original .mat")
+        self._action(f, "&Export Curves...", self.export_curves, "Ctrl+Shift+E",
+                     "Save the curves as PNG, SVG or CSV")
+        f.addSeparator()
+        self._action(f, "&Close", self.close, QKeySequence.Close, "Close this window")
+        self._action(f, "&Quit", self.quit, QKeySequence.Quit, "Quit the fiber-type editor")
+
+        e = mb.addMenu("&Edit")
+        self.undo_action = self.undo_stack.createUndoAction(self, "&Undo")
+        self.undo_action.setShortcut(QKeySequence.Undo)
+        self.undo_action.setObjectName("action_undo")
+        self.redo_action = self.undo_stack.createRedoAction(self, "&Redo")
+        self.redo_action.setShortcuts([QKeySequence.Redo, QKeySequence("Ctrl+Y")])
+        self.redo_action.setObjectName("action_redo")
+        e.addAction(self.undo_action)
+        e.addAction(self.redo_action)
+        e.addSeparator()
+        self._action(e, "&Copy...", self.copy_fiber_type, QKeySequence.Copy,
+                     "Copy a fiber type (with all its coefficients) to the clipboard")
+        self._action(e, "Cu&t...", self.cut_fiber_type, QKeySequence.Cut,
+                     "Move a fiber type to the clipboard, deleting it here")
+        self._action(e, "&Paste...", self.paste_fiber_type, QKeySequence.Paste,
+                     "Paste the clipboard's fiber type over a column or as a new column")
+        self._action(e, "&Import...", self.import_fiber_type, "Ctrl+I",
+                     "Copy a fiber type from another database file into the clipboard")
+        e.addSeparator()
+        self._action(e, "&Add Fiber Type", self.add_fiber_type, "Ctrl+Shift+N",
+                     "Add a copy of the current fiber type under a new name")
+        self._action(e, "&Delete Fiber Type", self.delete_fiber_type, "Ctrl+Delete",
+                     "Delete the current fiber type")
+        self._action(e, "Move Fiber Type &Left", lambda: self.move_fiber_type(-1), "Ctrl+Shift+Left",
+                     "Move the current fiber type one column to the left")
+        self._action(e, "Move Fiber Type &Right", lambda: self.move_fiber_type(+1), "Ctrl+Shift+Right",
+                     "Move the current fiber type one column to the right")
+
+        fb = mb.addMenu("F&ibers")
+        self._action(fb, "Edit &Coefficients...", self.edit_coefficients, "Ctrl+E",
+                     "Edit every coefficient of the current fiber type")
+        self._action(fb, "&General Parameters...", self.edit_general_parameters, "Ctrl+G",
+                     "Specific tension, viscosity, passive and tendon coefficients")
+
+        h = mb.addMenu("&Help")
+        self._action(h, "&Help on This Window", lambda: self.show_help("main"), QKeySequence.HelpContents,
+                     "Definitions of the properties of the main window")
+        self._action(h, "Help on &Coefficients", lambda: self.show_help("coefficients"), None,
+                     "Definitions of the fiber coefficients", name="action_help_coefficients")
+        self._action(h, "Help on &General Parameters", lambda: self.show_help("general"), None,
+                     "Definitions of the general parameters", name="action_help_general")
+        self._action(h, "Model &Equations", lambda: self.show_help("equations"), "Shift+F1",
+                     "The model's equations", name="action_equations")
+        self._action(h, "&About", self.about, None, "About this program", name="action_about")
+
+    # ------------------------------------------------------------------ state
+    def display_name(self) -> str:
+        return os.path.basename(self.db.path) if self.db.path else "Untitled"
+
+    def refresh(self) -> None:
+        """Show the database again everywhere (after any change)."""
+        self.setWindowTitle(f"{self.display_name()}[*] \u2014 {APP_TITLE}")
+        self.setWindowModified(not self.undo_stack.isClean())
+        self.file_label.setText(self.db.path or "untitled (Save asks where)")
+        self.model.refresh()
+        if not self.sarcomere_edit.hasFocus() or not self._sarcomere_busy:
+            self.sarcomere_edit.setText(fmt(self.db.general.sarcomere_length))
+        self.clipboard_label.setText("Clipboard contains: " + (self.clipboard.source if self.clipboard
+                                                                else "nothing"))
+        for w in (self.coefficients_window, self.general_window):
+            if w is not None:
+                w.refresh()
+        self.update_curves()
+        self.databaseChanged.emit()
+
+    def selected_columns(self) -> list[int]:
+        """Columns whose curves are drawn: the selected ones, else all."""
+        cols = sorted({ix.column() for ix in self.table.selectionModel().selectedIndexes()})
+        return cols or list(range(len(self.db.fiber_types)))
+
+    def current_column(self) -> int | None:
+        if not self.db.fiber_types:
+            return None
+        c = self.table.currentIndex().column()
+        return c if 0 <= c < len(self.db.fiber_types) else 0
+
+    def update_curves(self) -> None:
+        self.curves.update_curves(self.db, self.selected_columns())
+
+    def wait_for_idle(self) -> None:
+        """Used by --screenshot: everything is drawn synchronously already."""
+        self.update_curves()
+
+    def set_database(self, db: FiberTypeDatabase) -> None:
+        self.db = db
+        self.undo_stack.clear()
+        self.undo_stack.setClean()
+        self.model.clear_marks()
+        self.table.clearSelection()
+        if self.coefficients_window is not None:
+            self.coefficients_window.model.set_fiber(0)
+        self.refresh()
+
+    def _stack_moved(self, _index) -> None:
+        self.setWindowModified(not self.undo_stack.isClean())
+
+    # ------------------------------------------------------------------ edits
+    def _after_command(self, command) -> None:
+        self.refresh()
+
+    def run(self, command) -> str | None:
+        """Apply a core command through the undo stack; show a refusal."""
+        message = push(self.undo_stack, command, after=self._after_command)
+        if message:
+            self.statusBar().showMessage("Refused: " + message, 10000)
+        else:
+            note = f" ({command.message})" if command.message else ""
+            self.statusBar().showMessage(command.label + note, 6000)
+        return message
+
+    def refuse(self, message: str) -> str:
+        self.statusBar().showMessage("Refused: " + message, 10000)
+        return message
+
+    def edit_fiber_field(self, col: int, attr: str, value) -> str | None:
+        """One edit of a fiber-type field, with the original's questions for
+        V0.5 and f0.5; returns None, or the refusal message."""
+        ft = self.db.fiber_types[col]
+        if attr == "v05":
+            try:
+                new = check_entry(ft, "v05", value)
+            except ValidationError as e:
+                return self.refuse(str(e))
+            scale_f05 = False
+            if ft.v05 != 0 and -abs(new) != ft.v05:
+                scale_f05 = self.prompts.question(
+                    "Scale f0.5 too?",
+                    f"V0.5 of {ft.label} changes from {fmt(ft.v05)} to {fmt(-abs(new))} L0/s; Vmax and bV "
+                    "are rescaled in proportion.\n\nAlso scale f0.5 (and the rise and fall times "
+                    "Tf1..Tf4) in proportion?", default=False)
+            return self.run(C.SetV05(self.db, col, value, scale_f05=scale_f05))
+        if attr == "f05":
+            try:
+                check_entry(ft, "f05", value)
+            except ValidationError as e:
+                return self.refuse(str(e))
+            scale = "none"
+            if ft.f05 != 0:
+                if self.prompts.question(
+                        "Rescale rise and fall times?",
+                        f"f0.5 of {ft.label} changes from {fmt(ft.f05)} pps.\n\nRescale the rise and "
+                        "fall times Tf1..Tf4 in proportion?", default=True):
+                    scale = "time-constants"
+                    if self.prompts.question(
+                            "Scale V0.5 too?",
+                            f"Also scale V0.5 of {ft.label} (and Vmax, bV) in proportion to f0.5?",
+                            default=False):
+                        scale = "time-constants-and-v05"
+            return self.run(C.SetF05(self.db, col, value, scale=scale))
+        return self.run(C.SetFiberField(self.db, col, attr, value))
+
+    def edit_general(self, attr: str, value) -> str | None:
+        if attr == "comments":
+            return self.run(C.SetDatabaseComment(self.db, value))
+        if attr == "sarcomere_length":
+            return self.edit_sarcomere_length(value)
+        return self.run(C.SetGeneralParameter(self.db, attr, value))
+
+    def edit_sarcomere_length(self, value) -> str | None:
+        old = self.db.general.sarcomere_length
+        try:
+            new = check_general_entry("sarcomere_length", value)
+        except ValidationError as e:
+            return self.refuse(str(e))
+        if new == old:
+            return None
+        rescale = self.prompts.question(
+            "Rescale force-length?",
+            f"The optimal sarcomere length changes from {fmt(old)} to {fmt(new)} um.\n\nRescale the "
+            "active force-length curves (FL_omega of every fiber type) and the passive PE2 curve, "
+            "keeping the thick filament length constant?", default=True)
+        return self.run(C.SetSarcomereLength(self.db, value, rescale=rescale))
+
+    def _sarcomere_entered(self) -> None:
+        if self._sarcomere_busy:
+            return
+        text = self.sarcomere_edit.text()
+        try:
+            if float(text) == self.db.general.sarcomere_length:
+                return
+        except ValueError:
+            pass
+        self._sarcomere_busy = True
+        try:
+            message = self.edit_sarcomere_length(text)
+        finally:
+            self._sarcomere_busy = False
+        if message:
+            self.sarcomere_edit.setStyleSheet("background: #ffbebe")
+            self.sarcomere_edit.setToolTip("Refused: " + message)
+        else:
+            self.sarcomere_edit.setStyleSheet("")
+            self.sarcomere_edit.setToolTip(helptexts.MAIN_HELP["sarcomere_length"])
+        self.sarcomere_edit.setText(fmt(self.db.general.sarcomere_length))
+
+    # ------------------------------------------------------------------ files
+    def maybe_save(self) -> bool:
+        """Ask about unsaved changes; True when it is fine to go on."""
+        if self.undo_stack.isClean():
+            return True
+        answer = self.prompts.unsaved_changes(self.display_name())
+        if answer == "save":
+            return self.save()
+        return answer == "discard"
+
+    def new_database(self) -> None:
+        if not self.maybe_save():
+            return
+        choice = self.prompts.item("New database", "Start the new fiber-type database from:",
+                                   list(NEW_TEMPLATES), 0)
+        if choice is None:
+            return
+        name = NEW_TEMPLATES[choice]
+        db = shipped.open_untitled(name) if name else FiberTypeDatabase()
+        self.set_database(db)
+        self.statusBar().showMessage(f"New database: {choice.lower()}", 6000)
+
+    def open_database(self) -> None:
+        if not self.maybe_save():
+            return
+        path = self.prompts.open_file("Open fiber-type database", DB_FILTER, self._folder())
+        if path:
+            self.open_path(path, ask=False)
+
+    def open_path(self, path: str, ask: bool = True) -> bool:
+        """Open *path* (.json or original .mat); True when it opened."""
+        if ask and not self.maybe_save():
+            return False
+        try:
+            db = load_fiber_types(path)
+        except (VMError, OSError, ValueError) as e:
+            self.prompts.error("Cannot open", str(e))
+            self.statusBar().showMessage(f"Could not open {path}", 10000)
+            if isinstance(e, FileNotFoundError):
+                self.recent.remove(os.path.abspath(path))
+            return False
+        if shipped.is_shipped(path):
+            db.path = None
+        self.set_database(db)
+        if db.path:
+            self.recent.add(path)
+        self.statusBar().showMessage(f"Opened {path}", 6000)
+        if db.load_report:
+            self.prompts.warning("Opened with notes", "\n".join(db.load_report))
+        return True
+
+    def _folder(self) -> str:
+        return os.path.dirname(self.db.path) if self.db.path else os.getcwd()
+
+    def save(self) -> bool:
+        if not self.db.path or shipped.is_shipped(self.db.path):
+            return self.save_as()
+        return self.save_to(self.db.path)
+
+    def save_as(self) -> bool:
+        suggested = self.db.path or os.path.join(os.getcwd(), "fiber_types.json")
+        path = self.prompts.save_file("Save fiber-type database as", SAVE_FILTER, suggested)
+        if not path:
+            return False
+        return self.save_to(path)
+
+    def save_to(self, path: str) -> bool:
+        """Save to *path* (.json or .mat), refusing duplicate names."""
+        try:
+            self.db.check_names()
+        except ValidationError as e:
+            dup = ", ".join(repr(n) for n in e.value)
+            self.prompts.error("Cannot save", f"Fiber type names must be unique; used more than once: {dup}.\n"
+                               "Rename them, then save again.")
+            self.statusBar().showMessage(f"Not saved: duplicate names {dup}", 10000)
+            return False
+        unnamed = sum(1 for ft in self.db.fiber_types if not ft.name)
+        try:
+            self.db.save(path)
+        except (VMError, OSError, ValueError) as e:
+            self.prompts.error("Cannot save", str(e))
+            return False
+        self.undo_stack.setClean()
+        self.recent.add(path)
+        self.refresh()
+        note = f" ({unnamed} unnamed column{'s' if unnamed != 1 else ''} not saved)" if unnamed else ""
+        self.statusBar().showMessage(f"Saved {path}{note}", 8000)
+        return True
+
+    def _fill_recent(self) -> None:
+        self.recent_menu.clear()
+        paths = self.recent.paths()
+        for p in paths:
+            a = self.recent_menu.addAction(p)
+            a.setObjectName("action_recent_file")
+            a.triggered.connect(lambda checked=False, p=p: self.open_path(p))
+        if not paths:
+            a = self.recent_menu.addAction("(no recent files)")
+            a.setEnabled(False)
+        self.recent_menu.addSeparator()
+        a = self.recent_menu.addAction("Clear Recent Files")
+        a.setObjectName("action_clear_recent")
+        a.triggered.connect(self._clear_recent)
+
+    def _clear_recent(self) -> None:
+        self.recent.clear()
+        self._fill_recent()
+        self.statusBar().showMessage("Recent files cleared", 4000)
+
+    def export_curves(self) -> None:
+        base = os.path.splitext(self.display_name())[0]
+        path = self.prompts.save_file("Export curves", EXPORT_FILTER,
+                                      os.path.join(self._folder(), f"{base}_curves.png"))
+        if not path:
+            return
+        try:
+            self.curves.export(path)
+        except (OSError, ValueError) as e:
+            self.prompts.error("Cannot export", str(e))
+            return
+        self.statusBar().showMessage(f"Curves exported to {path}", 6000)
+
+    def closeEvent(self, event) -> None:
+        if self.maybe_save():
+            for w in [self.coefficients_window, self.general_window, *self.help_windows.values()]:
+                if w is not None:
+                    w.close()
+            event.accept()
+        else:
+            event.ignore()
+
+    def quit(self) -> None:
+        for w in QApplication.topLevelWidgets():
+            if isinstance(w, FiberTypesWindow) and w.isVisible() and w is not self:
+                if not w.close():
+                    return
+        self.close()
+
+    # ------------------------------------------------------------------ clipboard
+    def _choose_fiber(self, title: str, label: str) -> int | None:
+        if not self.db.fiber_types:
+            self.statusBar().showMessage("The database has no fiber types", 6000)
+            return None
+        items = [f"{i + 1}: {ft.name or '(unnamed)'}" for i, ft in enumerate(self.db.fiber_types)]
+        choice = self.prompts.item(title, label, items, self.current_column() or 0)
+        return None if choice is None else items.index(choice)
+
+    def copy_fiber_type(self) -> None:
+        i = self._choose_fiber("Copy", "Copy which fiber type to the clipboard?")
+        if i is None:
+            return
+        ft = self.db.fiber_types[i]
+        self.clipboard = Clipboard(ft.copy(), self.db.general.sarcomere_length, ft.name or "(unnamed)")
+        self.refresh()
+        self.statusBar().showMessage(f"Copied {ft.label} to the clipboard", 6000)
+
+    def cut_fiber_type(self) -> None:
+        i = self._choose_fiber("Cut", "Cut which fiber type (moved to the clipboard)?")
+        if i is None:
+            return
+        ft = self.db.fiber_types[i]
+        self.clipboard = Clipboard(ft.copy(), self.db.general.sarcomere_length, ft.name or "(unnamed)")
+        self.run(C.RemoveFiberType(self.db, i))
+
+    def paste_fiber_type(self) -> None:
+        if self.clipboard is None:
+            self.statusBar().showMessage("The clipboard is empty: copy, cut or import a fiber type first", 8000)
+            self.prompts.info("Paste", "The clipboard is empty: copy, cut or import a fiber type first.")
+            return
+        cb = self.clipboard
+        options = ["As a new column"] + [f"Over column {i + 1}: {ft.name or '(unnamed)'}"
+                                         for i, ft in enumerate(self.db.fiber_types)]
+        choice = self.prompts.item("Paste", f"Paste {cb.source} where? (pasting over a column replaces "
+                                   "all of its values)", options, 0)
+        if choice is None:
+            return
+        index = None if choice == options[0] else options.index(choice) - 1
+        from_sl = None
+        here = self.db.general.sarcomere_length
+        if cb.sarcomere_length != here:
+            if self.prompts.question(
+                    "Rescale force-length?",
+                    f"{cb.source} comes from a database with optimal sarcomere length "
+                    f"{fmt(cb.sarcomere_length)} um; this database's is {fmt(here)} um.\n\nRescale its "
+                    "force-length curve (FL_omega) for this sarcomere length? (PE2 belongs to the "
+                    "database and is not changed.)", default=True):
+                from_sl = cb.sarcomere_length
+        self.run(C.PasteFiberType(self.db, cb.fiber_type, index, from_sarcomere_length=from_sl,
+                                  verb="Import" if cb.imported else "Paste"))
+
+    def import_fiber_type(self) -> None:
+        path = self.prompts.open_file("Import a fiber type from", DB_FILTER, self._folder())
+        if not path:
+            return
+        try:
+            other = load_fiber_types(path)
+        except (VMError, OSError, ValueError) as e:
+            self.prompts.error("Cannot import", str(e))
+            return
+        names = [ft.name for ft in other.fiber_types if ft.name]
+        if not names:
+            self.prompts.error("Cannot import", f"{path} holds no named fiber types")
+            return
+        name = self.prompts.item("Import", f"Copy which fiber type of {os.path.basename(path)} to the clipboard?",
+                                 names, 0)
+        if name is None:
+            return
+        self.clipboard = Clipboard(other[name].copy(), other.general.sarcomere_length,
+                                   f"{name} (from {os.path.basename(path)}, "
+                                   f"{fmt(other.general.sarcomere_length)} um)", imported=True)
+        self.refresh()
+        self.statusBar().showMessage(f"Imported {name} from {path} into the clipboard: Paste puts it in", 8000)
+
+    # ------------------------------------------------------------------ columns
+    def add_fiber_type(self) -> None:
+        self.run(C.AddFiberType(self.db, self.current_column()))
+        self.table.setCurrentIndex(self.model.index(0, len(self.db.fiber_types) - 1))
+
+    def delete_fiber_type(self) -> None:
+        c = self.current_column()
+        if c is None:
+            self.statusBar().showMessage("The database has no fiber types", 6000)
+            return
+        self.run(C.RemoveFiberType(self.db, c))
+
+    def move_fiber_type(self, step: int) -> None:
+        c = self.current_column()
+        if c is None or not 0 <= c + step < len(self.db.fiber_types):
+            self.statusBar().showMessage("Cannot move the fiber type further", 6000)
+            return
+        row = max(0, self.table.currentIndex().row())
+        if self.run(C.MoveFiberType(self.db, c, c + step)) is None:
+            self.table.setCurrentIndex(self.model.index(row, c + step))
+
+    # ------------------------------------------------------------------ windows
+    def edit_coefficients(self, index: int | None = None) -> None:
+        from .dialogs import CoefficientsWindow
+        if not self.db.fiber_types:
+            self.statusBar().showMessage("The database has no fiber types: add one first", 6000)
+            return
+        if self.coefficients_window is None:
+            self.coefficients_window = CoefficientsWindow(self)
+        i = self.current_column() if index is None else index
+        self.coefficients_window.show_fiber(i)
+        self.coefficients_window.show()
+        self.coefficients_window.raise_()
+        self.statusBar().showMessage(f"Editing the coefficients of {self.db.fiber_types[i].label}", 6000)
+
+    def edit_general_parameters(self) -> None:
+        from .dialogs import GeneralParametersWindow
+        if self.general_window is None:
+            self.general_window = GeneralParametersWindow(self)
+        self.general_window.refresh()
+        self.general_window.show()
+        self.general_window.raise_()
+        self.statusBar().showMessage("Editing the general parameters", 6000)
+
+    def show_help(self, topic: str) -> None:
+        from vm_gui.common.help_equations import equations_html
+        from .dialogs import HelpWindow
+        pages = {"main": ("Help: fiber types", helptexts.main_help_html),
+                 "coefficients": ("Help: fiber coefficients", helptexts.coefficients_help_html),
+                 "general": ("Help: general parameters", helptexts.general_help_html),
+                 "equations": ("Model equations", equations_html)}
+        title, html = pages[topic]
+        w = self.help_windows.get(topic)
+        if w is None:
+            w = self.help_windows[topic] = HelpWindow(title, html(), self)
+        w.show()
+        w.raise_()
+        self.statusBar().showMessage(title, 4000)
+
+    def about(self) -> None:
+        self.prompts.info("About", helptexts.ABOUT)
+        self.statusBar().showMessage("Virtual Muscle for Python", 4000)
