@@ -77,8 +77,8 @@ def string_to_mat(s: str):
     if "\n" not in s:
         return s
     rows = s.split("\n")
-    width = max(len(r) for r in rows)
-    return np.array([r.ljust(width) for r in rows], dtype=f"U{max(width, 1)}")
+    width = max(max(len(r) for r in rows), 1)  # blank rows still need one column to exist
+    return np.array([r.ljust(width) for r in rows], dtype=f"U{width}")
 
 
 def cell_row(items) -> np.ndarray:
