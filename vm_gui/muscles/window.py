@@ -100,7 +100,7 @@ class MusclesWindow(QMainWindow):
         self.table.verticalHeader().setDefaultSectionSize(24)
         self.table.setWordWrap(False)
         self.table.horizontalHeader().setMinimumSectionSize(60)
-        self.table.setColumnWidth(0, 170)
+        self.model.modelReset.connect(lambda: self.table.setColumnWidth(0, 170))
         self.model.modelReset.connect(self._selection_hooks)
 
         from .params import FiberTypeParamsPanel
