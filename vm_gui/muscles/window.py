@@ -615,15 +615,19 @@ class MusclesWindow(QMainWindow):
             event.ignore()
 
     # ------------------------------------------------------------- edit
+    def set_clipboard(self, muscles, source: str = ""):
+        """Put copies of *muscles* in the clipboard (shown in the clipboard line)."""
+        self.clipboard = [m.copy() for m in muscles]
+        self.clipboard_source = source
+        self._update_labels()
+        self._update_actions()
+
     def copy_muscles(self):
         rows = self.selected_rows()
         if not rows:
             self.statusBar().showMessage("Select the muscles to copy", 5000)
             return
-        self.clipboard = [self.mdb.muscles[r].copy() for r in rows]
-        self.clipboard_source = self.display_name()
-        self._update_labels()
-        self._update_actions()
+        self.set_clipboard([self.mdb.muscles[r] for r in rows], self.display_name())
         self.statusBar().showMessage(f"Copied {len(rows)} muscle(s)", 5000)
 
     def cut_muscles(self):
@@ -671,10 +675,7 @@ class MusclesWindow(QMainWindow):
         ans = self.prompts.item("Import muscle", "Muscle to copy into the clipboard:", names)
         if ans is None:
             return False
-        self.clipboard = [other[ans].copy()]
-        self.clipboard_source = os.path.basename(p)
-        self._update_labels()
-        self._update_actions()
+        self.set_clipboard([other[ans]], os.path.basename(p))
         self.statusBar().showMessage(f"{ans} is in the clipboard: Edit → Paste to insert it", 8000)
         return True
 
