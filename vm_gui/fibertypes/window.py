@@ -111,7 +111,7 @@ class FiberTypesWindow(QMainWindow):
         self.general_window = None
         self.help_windows = {}
         self.undo_stack = QUndoStack(self)
-        self.undo_stack.cleanChanged.connect(lambda clean: self.setWindowModified(not clean))
+        self.undo_stack.cleanChanged.connect(self._clean_changed)
         self.undo_stack.indexChanged.connect(self._stack_moved)
         self._build_central()
         self._build_menus()
@@ -309,6 +309,9 @@ class FiberTypesWindow(QMainWindow):
         if self.coefficients_window is not None:
             self.coefficients_window.model.set_fiber(0)
         self.refresh()
+
+    def _clean_changed(self, clean: bool) -> None:
+        self.setWindowModified(not clean)
 
     def _stack_moved(self, _index) -> None:
         self.setWindowModified(not self.undo_stack.isClean())
