@@ -183,10 +183,8 @@ class MusclesWindow(QMainWindow):
         e.addSeparator()
         self.act_add = self._action(e, "&Add Muscle", self.add_muscle, "Ctrl+Shift+M",
                                     "Insert a new muscle below the current row")
-        self.act_delete = self._action(e, "&Delete Muscle", self.delete_muscles, S.Delete,
+        self.act_delete = self._action(e, "&Delete Muscle", self.delete_muscles, "Ctrl+Del",
                                        "Delete the selected muscles")
-        self.act_delete.setShortcutContext(Qt.WidgetWithChildrenShortcut)
-        self.table.addAction(self.act_delete)
 
         m = mb.addMenu("&Muscles")
         self.act_import = self._action(m, "&Import Muscle…", self.import_muscle, None,
