@@ -313,3 +313,17 @@ def test_open_recent(reference_dir, win):
     acts = [a for a in win.recent_menu.actions() if a.text() == f]
     acts[0].trigger()
     assert win.mdb.path == f
+
+
+def test_open_with_renamed_fiber_type_asks_mapping(tmp_path, win):
+    import shutil
+    ftdb = vm_core.load(shipped.path(shipped.HUMAN))
+    ftdb["F"].name = "Fast"
+    ftdb.save(tmp_path / "human_fiber_types.json")
+    shutil.copy(shipped.path(shipped.SAMPLE_MUSCLES), tmp_path / "m.json")
+    win.prompts.add(str(tmp_path / "m.json"), "Fast")
+    win.act_open.trigger()
+    assert win.prompts.asked[-1][0] == "item" and "'F'" in win.prompts.asked[-1][2]
+    assert win.mdb.muscles[0].alloc["Fast"].fraction == 0.5
+    assert any("now uses" in t for _k, _ti, t in win.prompts.messages)
+    assert not win.isWindowModified()

@@ -458,17 +458,21 @@ class MusclesWindow(QMainWindow):
                     self.prompts.error("Not a fiber-type database", f"{ft} is not a fiber-type database")
                     return None
                 mdb = vm_core.load(path, fiber_types=ftdb)
-                mapping = self.ask_mapping(mdb, ftdb)
-                if mapping is None:
-                    return None
-                if mapping:
-                    mdb.change_fiber_type_db(ftdb, mapping, str(ftdb.path or ft))
+            if not isinstance(mdb, MuscleDatabase):
+                self.prompts.error("Not a muscle database", f"{path} is a fiber-type database; open it in "
+                                                           "vm-fibertypes")
+                return None
+            # fiber types matched by name; ask for the ones the file lacks
+            ftdb = mdb.fiber_type_db
+            mapping = self.ask_mapping(mdb, ftdb)
+            if mapping is None:
+                return None
+            if mapping:
+                report = list(mdb.load_report)
+                mdb.change_fiber_type_db(ftdb, mapping, mdb.fiber_type_path)
+                mdb.load_report = report + [f"fiber type {a!r} now uses {b!r}" for a, b in mapping.items()]
         except (VMError, OSError) as e:
             self.prompts.error("Cannot open", str(e))
-            return None
-        if not isinstance(mdb, MuscleDatabase):
-            self.prompts.error("Not a muscle database", f"{path} is a fiber-type database; open it in "
-                                                       "vm-fibertypes")
             return None
         return mdb
 
