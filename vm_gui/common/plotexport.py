@@ -9,9 +9,10 @@ import csv
 import os
 
 import numpy as np
-from PySide6.QtCore import QRect, QSize
+from PySide6.QtCore import QPoint, QRect, QSize
 from PySide6.QtGui import QPainter
 from PySide6.QtSvg import QSvgGenerator
+from PySide6.QtWidgets import QGraphicsView
 
 from vm_core.io.atomic import atomic_path
 
@@ -63,8 +64,13 @@ def export_widget_svg(widget, path) -> None:
         gen.setViewBox(QRect(0, 0, sz.width(), sz.height()))
         gen.setTitle("Virtual Muscle plot")
         p = QPainter(gen)
-        widget.render(p)
-        p.end()
+        try:
+            if isinstance(widget, QGraphicsView):
+                widget.render(p)
+            else:  # a plain QWidget (e.g. a panel of plots): PySide6 needs the offset
+                widget.render(p, QPoint(0, 0))
+        finally:
+            p.end()
 
 
 def export_plot(plot_widget, path) -> None:

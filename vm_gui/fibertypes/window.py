@@ -187,7 +187,9 @@ class FiberTypesWindow(QMainWindow):
 
     def _action(self, menu, text, slot, shortcut=None, tip="", name=None):
         a = QAction(text, self)
-        if shortcut is not None:
+        if isinstance(shortcut, QKeySequence.StandardKey):
+            a.setShortcuts(QKeySequence.keyBindings(shortcut))   # every platform binding
+        elif shortcut is not None:
             a.setShortcut(QKeySequence(shortcut))
         if tip:
             a.setStatusTip(tip)
@@ -215,14 +217,14 @@ class FiberTypesWindow(QMainWindow):
                      "Save the curves as PNG, SVG or CSV")
         f.addSeparator()
         self._action(f, "&Close", self.close, QKeySequence.Close, "Close this window")
-        self._action(f, "&Quit", self.quit, QKeySequence.Quit, "Quit the fiber-type editor")
+        self._action(f, "&Quit", self.quit, "Ctrl+Q", "Quit the fiber-type editor")
 
         e = mb.addMenu("&Edit")
         self.undo_action = self.undo_stack.createUndoAction(self, "&Undo")
-        self.undo_action.setShortcut(QKeySequence.Undo)
+        self.undo_action.setShortcuts(QKeySequence.keyBindings(QKeySequence.Undo))
         self.undo_action.setObjectName("action_undo")
         self.redo_action = self.undo_stack.createRedoAction(self, "&Redo")
-        self.redo_action.setShortcuts([QKeySequence.Redo, QKeySequence("Ctrl+Y")])
+        self.redo_action.setShortcuts(QKeySequence.keyBindings(QKeySequence.Redo))
         self.redo_action.setObjectName("action_redo")
         e.addAction(self.undo_action)
         e.addAction(self.redo_action)
