@@ -47,7 +47,7 @@ class CurvesPanel(QWidget):
         self.plots: dict[str, pg.PlotWidget] = {}
         grid = QGridLayout()
         grid.setSpacing(4)
-        places = {"fl": (0, 0), "fv": (0, 1), "af": (1, 0), "passive": (1, 1), "tendon": (2, 0)}
+        places = {"fl": (0, 0), "fv": (0, 1), "af": (0, 2), "passive": (1, 0), "tendon": (1, 1)}
         for key, (title, xl, yl) in self.TITLES.items():
             w = pg.PlotWidget()
             w.setBackground("w")
@@ -113,7 +113,7 @@ class CurvesPanel(QWidget):
         side.addWidget(info)
         side.addWidget(self.note)
         side.addStretch(1)
-        grid.addLayout(side, 2, 1)
+        grid.addLayout(side, 1, 2)
 
         lay = QVBoxLayout(self)
         lay.setContentsMargins(0, 0, 0, 0)

@@ -21,7 +21,7 @@ def _table(model, name: str) -> QTableView:
                       | QAbstractItemView.AnyKeyPressed | QAbstractItemView.SelectedClicked)
     t.verticalHeader().setVisible(False)
     t.horizontalHeader().setStretchLastSection(True)
-    t.verticalHeader().setDefaultSectionSize(26)
+    t.verticalHeader().setDefaultSectionSize(24)
     return t
 
 

@@ -323,7 +323,8 @@ class GeneralModel(_MarkingModel):
         if role == Qt.DisplayRole:
             if a == "comments":
                 return ["Comments", value.replace("\n", " \u23ce "), "", ""][c]
-            label = a.replace("_", " ").capitalize() if "_" in a else a
+            desc = GENERAL_DESCRIPTIONS.get(a, a)
+            label = desc[0].upper() + desc[1:] + ("" if a in ("specific_tension", "viscosity") else f" ({a})")
             return [label, fmt(value), GENERAL_UNITS.get(a, "") or "-", fmt(GENERAL_DEFAULTS[a])][c]
         if role == Qt.EditRole and c == self.VALUE:
             return value if a == "comments" else edit_text(value)

@@ -152,10 +152,13 @@ class FiberTypesWindow(QMainWindow):
         self.table.setEditTriggers(QAbstractItemView.DoubleClicked | QAbstractItemView.EditKeyPressed
                                    | QAbstractItemView.AnyKeyPressed | QAbstractItemView.SelectedClicked)
         self.table.setHorizontalScrollMode(QAbstractItemView.ScrollPerPixel)
-        self.table.horizontalHeader().setDefaultSectionSize(120)
+        self.table.horizontalHeader().setDefaultSectionSize(175)
         self.table.horizontalHeader().setMinimumSectionSize(80)
         self.table.verticalHeader().setDefaultSectionSize(28)
-        self.table.setWordWrap(False)
+        self.table.setWordWrap(True)
+        self.table.setRowHeight(self.model.row_of("comments"), 46)
+        self.model.modelReset.connect(
+            lambda: self.table.setRowHeight(self.model.row_of("comments"), 46))
         self.table.selectionModel().selectionChanged.connect(lambda *_: self.update_curves())
         self.table.horizontalHeader().sectionClicked.connect(lambda *_: self.update_curves())
 
@@ -172,12 +175,12 @@ class FiberTypesWindow(QMainWindow):
         hint.setWordWrap(True)
         lv.addWidget(hint)
 
-        self.splitter = QSplitter(Qt.Horizontal)
+        self.splitter = QSplitter(Qt.Vertical)
         self.splitter.addWidget(left)
         self.splitter.addWidget(self.curves)
-        self.splitter.setStretchFactor(0, 2)
-        self.splitter.setStretchFactor(1, 3)
-        self.splitter.setSizes([560, 840])
+        self.splitter.setStretchFactor(0, 0)
+        self.splitter.setStretchFactor(1, 1)
+        self.splitter.setSizes([300, 570])
 
         central = QWidget()
         v = QVBoxLayout(central)
