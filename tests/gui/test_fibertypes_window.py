@@ -193,8 +193,10 @@ def test_sarcomere_length_question(qtbot, make_window, rescale):
     if rescale:
         human = shipped.open_untitled(shipped.HUMAN).general     # PE2 as the human database has it
         assert g.k2 == pytest.approx(human.k2) and g.Lr2 == pytest.approx(human.Lr2)
-        for ft, o in zip(w.db, old):
+        human_db = shipped.open_untitled(shipped.HUMAN)
+        for ft, o, hu in zip(w.db, old, human_db):
             assert ft.FL_omega == pytest.approx(rescaled_fl_omega(o.FL_omega, o.FL_beta, o.FL_rho, 2.4, 2.7))
+            assert ft.FL_omega == pytest.approx(hu.FL_omega, rel=1e-12)   # feline at 2.7 um = human's FL
             assert ft.FL_omega != o.FL_omega
     else:
         assert (g.k2, g.Lr2) == (old.general.k2, old.general.Lr2)

@@ -58,6 +58,8 @@ def test_coefficients_window_edits_and_navigation(qtbot, window):
     cw.show_fiber(1)
     trigger(w, "action_undo")
     assert coef_index(cw, "Vmax").data() == f"{FELINE['S'].Vmax:.6g}"
+    qtbot.mouseClick(cw.help_button, Qt.LeftButton)
+    assert w.help_windows["coefficients"].isVisible()
     qtbot.mouseClick(cw.back_button, Qt.LeftButton)
     assert not cw.isVisible()
 
@@ -97,6 +99,10 @@ def test_general_parameters_window(qtbot, window):
     assert w.undo_stack.count() == 3
     trigger(w, "action_undo")
     assert w.db.general.comments == FELINE.general.comments
+    qtbot.mouseClick(gw.help_button, Qt.LeftButton)
+    assert "LrT" in w.help_windows["general"].browser.toPlainText()
+    qtbot.mouseClick(gw.back_button, Qt.LeftButton)
+    assert not gw.isVisible()
 
 
 # ---------------------------------------------------------------- curves

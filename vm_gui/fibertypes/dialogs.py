@@ -6,6 +6,7 @@ their edits share its undo stack and refresh every view.
 from __future__ import annotations
 
 from PySide6.QtCore import Qt
+from PySide6.QtGui import QKeySequence, QShortcut
 from PySide6.QtWidgets import (QAbstractItemView, QComboBox, QDialog, QHBoxLayout, QHeaderView,
                                QLabel, QPushButton, QTableView, QTextBrowser, QVBoxLayout)
 
@@ -51,6 +52,7 @@ class CoefficientsWindow(QDialog):
         self.next_button.clicked.connect(lambda: self.show_fiber(self.model.fiber_index + 1))
         self.back_button.clicked.connect(self.back_to_main)
         self.help_button.clicked.connect(lambda: main.show_help("coefficients"))
+        QShortcut(QKeySequence.HelpContents, self, lambda: main.show_help("coefficients"))
 
         self.table = _table(self.model, "coefficients_table")
         self.table.setColumnWidth(0, 150)
@@ -128,6 +130,7 @@ class GeneralParametersWindow(QDialog):
         self.help_button = QPushButton("Help")
         self.help_button.setObjectName("general_help")
         self.help_button.clicked.connect(lambda: main.show_help("general"))
+        QShortcut(QKeySequence.HelpContents, self, lambda: main.show_help("general"))
         self.back_button = QPushButton("Back to Main Window")
         self.back_button.setObjectName("general_back")
         self.back_button.clicked.connect(self.hide)
