@@ -7,45 +7,31 @@ question goes through :attr:`FiberTypesWindow.prompts`.
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
 
 from PySide6.QtCore import Qt, Signal
 from PySide6.QtGui import QAction, QKeySequence, QUndoStack
-from PySide6.QtWidgets import (QAbstractItemView, QApplication, QHBoxLayout, QLabel, QLineEdit,
-                               QMainWindow, QSplitter, QStyledItemDelegate, QPlainTextEdit,
-                               QTableView, QVBoxLayout, QWidget)
+from PySide6.QtWidgets import (QAbstractItemView, QHBoxLayout, QLabel, QLineEdit, QMainWindow,
+                               QPlainTextEdit, QSplitter, QStyledItemDelegate, QTableView,
+                               QVBoxLayout, QWidget)
 
 from vm_core import commands as C
 from vm_core import shipped
-from vm_core.errors import VMError, ValidationError
-from vm_core.fibertypes import FiberType, FiberTypeDatabase, check_entry, check_general_entry
-from vm_core.io import load_fiber_types
-from vm_gui.common.plotexport import EXPORT_FILTER
-from vm_gui.common.prompts import DB_FILTER, SAVE_FILTER, PromptService
+from vm_core.errors import ValidationError
+from vm_core.fibertypes import FiberTypeDatabase, check_entry, check_general_entry
+from vm_gui.common.prompts import PromptService
 from vm_gui.common.recent import RecentFiles
 from vm_gui.common.undo import push
 
 from . import helptexts
+from .clipboard import Clipboard, ClipboardActions
 from .curvespanel import CurvesPanel
-from .models import FiberTypeTableModel, edit_text, fmt
+from .fileactions import NEW_TEMPLATES, FileActions
+from .models import FiberTypeTableModel, fmt
+
+__all__ = ["FiberTypesWindow", "Clipboard", "NEW_TEMPLATES", "APP_TITLE"]
 
 APP_TITLE = "Virtual Muscle Fiber Types"
 RECENT_NAME = "vm-fibertypes"
-NEW_TEMPLATES = {
-    "Copy of the shipped feline database": shipped.FELINE,
-    "Copy of the shipped human database": shipped.HUMAN,
-    "Empty database": None,
-}
-
-
-@dataclass
-class Clipboard:
-    """The app's own fiber-type clipboard (not the system clipboard)."""
-
-    fiber_type: FiberType
-    sarcomere_length: float
-    source: str
-    imported: bool = False
 
 
 class CommentsDelegate(QStyledItemDelegate):
@@ -84,7 +70,7 @@ class CommentsDelegate(QStyledItemDelegate):
             super().updateEditorGeometry(editor, option, index)
 
 
-class FiberTypesWindow(QMainWindow):
+class FiberTypesWindow(FileActions, ClipboardActions, QMainWindow):
     """Main window of ``vm-fibertypes``.
 
     Parameters
@@ -348,8 +334,10 @@ class FiberTypesWindow(QMainWindow):
                 new = check_entry(ft, "v05", value)
             except ValidationError as e:
                 return self.refuse(str(e))
+            if -abs(new) == ft.v05:
+                return None
             scale_f05 = False
-            if ft.v05 != 0 and -abs(new) != ft.v05:
+            if ft.v05 != 0:
                 scale_f05 = self.prompts.question(
                     "Scale f0.5 too?",
                     f"V0.5 of {ft.label} changes from {fmt(ft.v05)} to {fmt(-abs(new))} L0/s; Vmax and bV "
@@ -419,219 +407,6 @@ class FiberTypesWindow(QMainWindow):
             self.sarcomere_edit.setStyleSheet("")
             self.sarcomere_edit.setToolTip(helptexts.MAIN_HELP["sarcomere_length"])
         self.sarcomere_edit.setText(fmt(self.db.general.sarcomere_length))
-
-    # ------------------------------------------------------------------ files
-    def maybe_save(self) -> bool:
-        """Ask about unsaved changes; True when it is fine to go on."""
-        if self.undo_stack.isClean():
-            return True
-        answer = self.prompts.unsaved_changes(self.display_name())
-        if answer == "save":
-            return self.save()
-        return answer == "discard"
-
-    def new_database(self) -> None:
-        if not self.maybe_save():
-            return
-        choice = self.prompts.item("New database", "Start the new fiber-type database from:",
-                                   list(NEW_TEMPLATES), 0)
-        if choice is None:
-            return
-        name = NEW_TEMPLATES[choice]
-        db = shipped.open_untitled(name) if name else FiberTypeDatabase()
-        self.set_database(db)
-        self.statusBar().showMessage(f"New database: {choice.lower()}", 6000)
-
-    def open_database(self) -> None:
-        if not self.maybe_save():
-            return
-        path = self.prompts.open_file("Open fiber-type database", DB_FILTER, self._folder())
-        if path:
-            self.open_path(path, ask=False)
-
-    def open_path(self, path: str, ask: bool = True) -> bool:
-        """Open *path* (.json or original .mat); True when it opened."""
-        if ask and not self.maybe_save():
-            return False
-        try:
-            db = load_fiber_types(path)
-        except (VMError, OSError, ValueError) as e:
-            self.prompts.error("Cannot open", str(e))
-            self.statusBar().showMessage(f"Could not open {path}", 10000)
-            if isinstance(e, FileNotFoundError):
-                self.recent.remove(os.path.abspath(path))
-            return False
-        if shipped.is_shipped(path):
-            db.path = None
-        self.set_database(db)
-        if db.path:
-            self.recent.add(path)
-        self.statusBar().showMessage(f"Opened {path}", 6000)
-        if db.load_report:
-            self.prompts.warning("Opened with notes", "\n".join(db.load_report))
-        return True
-
-    def _folder(self) -> str:
-        return os.path.dirname(self.db.path) if self.db.path else os.getcwd()
-
-    def save(self) -> bool:
-        if not self.db.path or shipped.is_shipped(self.db.path):
-            return self.save_as()
-        return self.save_to(self.db.path)
-
-    def save_as(self) -> bool:
-        suggested = self.db.path or os.path.join(os.getcwd(), "fiber_types.json")
-        path = self.prompts.save_file("Save fiber-type database as", SAVE_FILTER, suggested)
-        if not path:
-            return False
-        return self.save_to(path)
-
-    def save_to(self, path: str) -> bool:
-        """Save to *path* (.json or .mat), refusing duplicate names."""
-        try:
-            self.db.check_names()
-        except ValidationError as e:
-            dup = ", ".join(repr(n) for n in e.value)
-            self.prompts.error("Cannot save", f"Fiber type names must be unique; used more than once: {dup}.\n"
-                               "Rename them, then save again.")
-            self.statusBar().showMessage(f"Not saved: duplicate names {dup}", 10000)
-            return False
-        unnamed = sum(1 for ft in self.db.fiber_types if not ft.name)
-        try:
-            self.db.save(path)
-        except (VMError, OSError, ValueError) as e:
-            self.prompts.error("Cannot save", str(e))
-            return False
-        self.undo_stack.setClean()
-        self.recent.add(path)
-        self.refresh()
-        note = f" ({unnamed} unnamed column{'s' if unnamed != 1 else ''} not saved)" if unnamed else ""
-        self.statusBar().showMessage(f"Saved {path}{note}", 8000)
-        return True
-
-    def _fill_recent(self) -> None:
-        self.recent_menu.clear()
-        paths = self.recent.paths()
-        for p in paths:
-            a = self.recent_menu.addAction(p)
-            a.setObjectName("action_recent_file")
-            a.triggered.connect(lambda checked=False, p=p: self.open_path(p))
-        if not paths:
-            a = self.recent_menu.addAction("(no recent files)")
-            a.setEnabled(False)
-        self.recent_menu.addSeparator()
-        a = self.recent_menu.addAction("Clear Recent Files")
-        a.setObjectName("action_clear_recent")
-        a.triggered.connect(self._clear_recent)
-
-    def _clear_recent(self) -> None:
-        self.recent.clear()
-        self._fill_recent()
-        self.statusBar().showMessage("Recent files cleared", 4000)
-
-    def export_curves(self) -> None:
-        base = os.path.splitext(self.display_name())[0]
-        path = self.prompts.save_file("Export curves", EXPORT_FILTER,
-                                      os.path.join(self._folder(), f"{base}_curves.png"))
-        if not path:
-            return
-        try:
-            self.curves.export(path)
-        except (OSError, ValueError) as e:
-            self.prompts.error("Cannot export", str(e))
-            return
-        self.statusBar().showMessage(f"Curves exported to {path}", 6000)
-
-    def closeEvent(self, event) -> None:
-        if self.maybe_save():
-            for w in [self.coefficients_window, self.general_window, *self.help_windows.values()]:
-                if w is not None:
-                    w.close()
-            event.accept()
-        else:
-            event.ignore()
-
-    def quit(self) -> None:
-        for w in QApplication.topLevelWidgets():
-            if isinstance(w, FiberTypesWindow) and w.isVisible() and w is not self:
-                if not w.close():
-                    return
-        self.close()
-
-    # ------------------------------------------------------------------ clipboard
-    def _choose_fiber(self, title: str, label: str) -> int | None:
-        if not self.db.fiber_types:
-            self.statusBar().showMessage("The database has no fiber types", 6000)
-            return None
-        items = [f"{i + 1}: {ft.name or '(unnamed)'}" for i, ft in enumerate(self.db.fiber_types)]
-        choice = self.prompts.item(title, label, items, self.current_column() or 0)
-        return None if choice is None else items.index(choice)
-
-    def copy_fiber_type(self) -> None:
-        i = self._choose_fiber("Copy", "Copy which fiber type to the clipboard?")
-        if i is None:
-            return
-        ft = self.db.fiber_types[i]
-        self.clipboard = Clipboard(ft.copy(), self.db.general.sarcomere_length, ft.name or "(unnamed)")
-        self.refresh()
-        self.statusBar().showMessage(f"Copied {ft.label} to the clipboard", 6000)
-
-    def cut_fiber_type(self) -> None:
-        i = self._choose_fiber("Cut", "Cut which fiber type (moved to the clipboard)?")
-        if i is None:
-            return
-        ft = self.db.fiber_types[i]
-        self.clipboard = Clipboard(ft.copy(), self.db.general.sarcomere_length, ft.name or "(unnamed)")
-        self.run(C.RemoveFiberType(self.db, i))
-
-    def paste_fiber_type(self) -> None:
-        if self.clipboard is None:
-            self.statusBar().showMessage("The clipboard is empty: copy, cut or import a fiber type first", 8000)
-            self.prompts.info("Paste", "The clipboard is empty: copy, cut or import a fiber type first.")
-            return
-        cb = self.clipboard
-        options = ["As a new column"] + [f"Over column {i + 1}: {ft.name or '(unnamed)'}"
-                                         for i, ft in enumerate(self.db.fiber_types)]
-        choice = self.prompts.item("Paste", f"Paste {cb.source} where? (pasting over a column replaces "
-                                   "all of its values)", options, 0)
-        if choice is None:
-            return
-        index = None if choice == options[0] else options.index(choice) - 1
-        from_sl = None
-        here = self.db.general.sarcomere_length
-        if cb.sarcomere_length != here:
-            if self.prompts.question(
-                    "Rescale force-length?",
-                    f"{cb.source} comes from a database with optimal sarcomere length "
-                    f"{fmt(cb.sarcomere_length)} um; this database's is {fmt(here)} um.\n\nRescale its "
-                    "force-length curve (FL_omega) for this sarcomere length? (PE2 belongs to the "
-                    "database and is not changed.)", default=True):
-                from_sl = cb.sarcomere_length
-        self.run(C.PasteFiberType(self.db, cb.fiber_type, index, from_sarcomere_length=from_sl,
-                                  verb="Import" if cb.imported else "Paste"))
-
-    def import_fiber_type(self) -> None:
-        path = self.prompts.open_file("Import a fiber type from", DB_FILTER, self._folder())
-        if not path:
-            return
-        try:
-            other = load_fiber_types(path)
-        except (VMError, OSError, ValueError) as e:
-            self.prompts.error("Cannot import", str(e))
-            return
-        names = [ft.name for ft in other.fiber_types if ft.name]
-        if not names:
-            self.prompts.error("Cannot import", f"{path} holds no named fiber types")
-            return
-        name = self.prompts.item("Import", f"Copy which fiber type of {os.path.basename(path)} to the clipboard?",
-                                 names, 0)
-        if name is None:
-            return
-        self.clipboard = Clipboard(other[name].copy(), other.general.sarcomere_length,
-                                   f"{name} (from {os.path.basename(path)}, "
-                                   f"{fmt(other.general.sarcomere_length)} um)", imported=True)
-        self.refresh()
-        self.statusBar().showMessage(f"Imported {name} from {path} into the clipboard: Paste puts it in", 8000)
 
     # ------------------------------------------------------------------ columns
     def add_fiber_type(self) -> None:
