@@ -327,3 +327,17 @@ def test_open_with_renamed_fiber_type_asks_mapping(tmp_path, win):
     assert win.mdb.muscles[0].alloc["Fast"].fraction == 0.5
     assert any("now uses" in t for _k, _ti, t in win.prompts.messages)
     assert not win.isWindowModified()
+
+
+def test_move_muscle_and_comments(win):
+    win.table.setCurrentIndex(win.model.index(0, 1))
+    win.act_move_down.trigger()
+    assert win.mdb.names()[:2] == ["Biceps long head", "Brachialis"]
+    assert win.table.currentIndex().row() == 1
+    win.act_move_up.trigger()
+    assert win.mdb.names()[0] == "Brachialis"
+    win.prompts.add("my notes")
+    win.act_comments.trigger()
+    assert win.mdb.comments == "my notes"
+    win.act_undo.trigger()
+    assert win.mdb.comments.startswith("Sample muscles")

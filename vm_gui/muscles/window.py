@@ -186,6 +186,14 @@ class MusclesWindow(QMainWindow):
         self.act_delete = self._action(e, "&Delete Muscle", self.delete_muscles, "Ctrl+Del",
                                        "Delete the selected muscles")
 
+        self.act_move_up = self._action(e, "Move Muscle &Up", lambda: self.move_muscle(-1), "Ctrl+Up",
+                                        "Move the current muscle one row up")
+        self.act_move_down = self._action(e, "Move Muscle Do&wn", lambda: self.move_muscle(1), "Ctrl+Down",
+                                          "Move the current muscle one row down")
+        e.addSeparator()
+        self.act_comments = self._action(e, "Database &Comments…", self.edit_comments, None,
+                                         "Edit the comments stored with the muscle database")
+
         m = mb.addMenu("&Muscles")
         self.act_import = self._action(m, "&Import Muscle…", self.import_muscle, None,
                                        "Copy a muscle of another database into the clipboard")
@@ -661,6 +669,23 @@ class MusclesWindow(QMainWindow):
         rows = self.selected_rows()
         if rows:
             self.run(C.RemoveMuscles(self.mdb, rows))
+
+    def move_muscle(self, step: int):
+        r = self.current_row()
+        if r is None or not 0 <= r + step < len(self.mdb.muscles):
+            return False
+        col = max(self.table.currentIndex().column(), 0)
+        if self.run(C.MoveMuscle(self.mdb, r, r + step)):
+            self.table.setCurrentIndex(self.model.index(r + step, col))
+            return True
+        return False
+
+    def edit_comments(self):
+        text = self.prompts.text("Database comments", "Comments stored with the muscle database:",
+                                 self.mdb.comments)
+        if text is None or text == self.mdb.comments:
+            return False
+        return self.run(C.SetDatabaseComment(self.mdb, text))
 
     # ---------------------------------------------------------- muscles
     def import_muscle(self):
