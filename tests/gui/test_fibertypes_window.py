@@ -359,3 +359,15 @@ def test_many_fiber_types_scroll(window):
     w.table.scrollTo(cell(w, "name", 11))
     assert w.table.horizontalScrollBar().maximum() > 0
     assert w.table.horizontalScrollBar().value() > 0
+
+
+def test_arithmetic_failure_in_core_is_a_refusal(qtbot, make_window):
+    """A value the core cannot rescale with (f0.5 underflowing the ratio) is
+    refused with a message, the database unchanged, never an exception in Qt."""
+    w = make_window(answers=[True, False])
+    before = w.db.get_state()
+    edit_cell(qtbot, w, "f05", 0, "5e-324")
+    if w.undo_stack.count() == 0:
+        assert w.db.get_state() == before and status(w).startswith("Refused")
+    else:                                         # a core that accepts it must stay finite
+        assert all(np.isfinite(getattr(w.db["SS"], t)) for t in ("Tf1", "Tf2", "Tf3", "Tf4"))

@@ -43,7 +43,8 @@ def push(stack: QUndoStack, command, after=None) -> str | None:
     """
     try:
         command.redo()
-    except (VMError, ValueError, KeyError, IndexError) as e:
+    except (VMError, ValueError, KeyError, IndexError, ArithmeticError) as e:
+        # the core restores the database before re-raising, so any of these is a clean refusal
         return str(e).strip("'\"") if isinstance(e, KeyError) else str(e)
     stack.push(CoreCommand(command, after))
     return None
