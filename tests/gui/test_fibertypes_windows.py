@@ -43,6 +43,11 @@ def test_coefficients_window_edits_and_navigation(qtbot, window):
     ft = w.db["S"]
     assert ft.Vmax == -12 and ft.v05 == pytest.approx(-12 / (ft.cV0 + ft.cV1 + 2))
     assert cell(w, "v05", 1).data() == f"{ft.v05:.6g}"
+    assert "can build a model" in cw.model_check.text()
+    type_into(qtbot, cw.table, coef_index(cw, "TL"), "0")          # allowed at entry, not for a model
+    assert w.db["S"].TL == 0 and "TL" in cw.model_check.text()
+    assert "TL" in w.model.headerData(1, Qt.Horizontal, Qt.ToolTipRole)
+    w.undo_stack.undo()
     # a bad entry is refused and marked
     type_into(qtbot, cw.table, coef_index(cw, "FL_beta"), "x")
     assert ft.FL_beta == FELINE["S"].FL_beta and coef_index(cw, "FL_beta").data(Qt.BackgroundRole) == REFUSED_BRUSH

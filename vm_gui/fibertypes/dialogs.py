@@ -10,7 +10,20 @@ from PySide6.QtGui import QKeySequence, QShortcut
 from PySide6.QtWidgets import (QAbstractItemView, QComboBox, QDialog, QHBoxLayout, QHeaderView,
                                QLabel, QPushButton, QTableView, QTextBrowser, QVBoxLayout)
 
+from vm_core.errors import ValidationError
+
 from .models import CoefficientModel, GeneralModel
+
+
+def model_check_text(ft) -> str:
+    """The core's model-building verdict on *ft*, for display."""
+    if ft is None:
+        return ""
+    try:
+        ft.check_for_model()
+    except ValidationError as e:
+        return f"A model cannot be built from it yet: {e}"
+    return "These coefficients can build a model."
 
 
 def _table(model, name: str) -> QTableView:
@@ -54,6 +67,9 @@ class CoefficientsWindow(QDialog):
         self.help_button.clicked.connect(lambda: main.show_help("coefficients"))
         QShortcut(QKeySequence.HelpContents, self, lambda: main.show_help("coefficients"))
 
+        self.model_check = QLabel()
+        self.model_check.setObjectName("model_check")
+        self.model_check.setWordWrap(True)
         self.table = _table(self.model, "coefficients_table")
         self.table.setColumnWidth(0, 150)
         self.table.setColumnWidth(1, 110)
@@ -73,8 +89,9 @@ class CoefficientsWindow(QDialog):
         lay = QVBoxLayout(self)
         lay.addLayout(top)
         lay.addWidget(self.table, 1)
+        lay.addWidget(self.model_check)
         lay.addLayout(bottom)
-        self.resize(560, 820)
+        self.resize(560, 840)
         self.refresh()
 
     def _set_spans(self):
@@ -106,6 +123,7 @@ class CoefficientsWindow(QDialog):
         self.prev_button.setEnabled(self.model.fiber_index > 0)
         self.next_button.setEnabled(self.model.fiber_index < len(fts) - 1)
         self.model.refresh()
+        self.model_check.setText(model_check_text(ft))
         name = ft.name if ft is not None and ft.name else "(no fiber type)"
         self.setWindowTitle(f"Coefficients of {name} \u2014 {self.main.display_name()}")
 

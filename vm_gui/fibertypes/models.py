@@ -173,7 +173,8 @@ class FiberTypeTableModel(_MarkingModel):
             name = self.db.fiber_types[section].name
             return f"{section + 1}: {name}" if name else f"{section + 1}: (unnamed, not saved)"
         if role == Qt.ToolTipRole:
-            return f"Column {section + 1}"
+            from .dialogs import model_check_text
+            return f"Column {section + 1}. " + model_check_text(self.db.fiber_types[section])
         return None
 
     def flags(self, index):
