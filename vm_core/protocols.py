@@ -1,0 +1,295 @@
+"""Test responses of a muscle model, ready to plot.
+
+Each protocol builds an input trace (musculotendon length in m, activation,
+stimulus frequency in pps), runs the model on it and returns a
+:class:`ProtocolResult` with the time series (or, for sweeps, the swept
+variable and the steady forces).  The apps' previews and
+``virtual-muscle plot`` use these.
+
+The reference length of the isometric protocols is the musculotendon length
+at which the fascicle sits at L0 with the tendon stretched only by the
+passive force there (:func:`optimal_length`).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+#: protocol key -> label
+PROTOCOLS = {
+    "twitch": "Twitch",
+    "tetanus": "Tetanus",
+    "activation-ramp": "Isometric activation ramp",
+    "sine-activation": "Sinusoidal activation",
+    "stretch": "Isovelocity stretch",
+    "shortening": "Isovelocity shortening",
+    "force-length": "Force-length sweep",
+    "force-velocity": "Force-velocity sweep",
+}
+
+
+@dataclass
+class ProtocolResult:
+    """Output of one protocol.
+
+    Attributes
+    ----------
+    protocol : str
+        Key of :data:`PROTOCOLS`.
+    time : ndarray, s
+    length : ndarray, m (musculotendon)
+    activation, frequency : ndarray (frequency in pps)
+    force : ndarray, N
+    force_f0 : ndarray, F0
+    fascicle_length : ndarray, L0
+    fascicle_velocity : ndarray, L0/s
+    x, y : ndarray or None
+        For sweeps: the swept variable (fascicle length in L0, or fascicle
+        velocity in L0/s) and the steady active + passive force in F0.
+    x_label, y_label : str
+    passive : ndarray or None
+        For the force-length sweep: the passive force in F0 at each x.
+    warnings : list of str
+    """
+
+    protocol: str
+    time: np.ndarray
+    length: np.ndarray
+    activation: np.ndarray
+    frequency: np.ndarray
+    force: np.ndarray
+    force_f0: np.ndarray
+    fascicle_length: np.ndarray
+    fascicle_velocity: np.ndarray
+    x: np.ndarray | None = None
+    y: np.ndarray | None = None
+    passive: np.ndarray | None = None
+    x_label: str = "time (s)"
+    y_label: str = "force (N)"
+    warnings: list = field(default_factory=list)
+
+    @property
+    def label(self) -> str:
+        return PROTOCOLS.get(self.protocol, self.protocol)
+
+    @property
+    def is_sweep(self) -> bool:
+        return self.x is not None
+
+    def peak_force(self) -> float:
+        return float(np.max(self.force)) if len(self.force) else 0.0
+
+
+# -- model geometry --------------------------------------------------------------
+
+def _geometry(model):
+    """(L0 cm, L0T cm, general dict) of a model built by vm_core.build_model."""
+    spec = model.spec
+    m, g = spec.muscle, spec.general
+    return float(m["L0"]), float(m["L0T"]), g
+
+
+def _softplus(x: float) -> float:
+    return x + math.log1p(math.exp(-x)) if x > 0 else math.log1p(math.exp(x))
+
+
+def tendon_length_at_force(force_f0: float, general) -> float:
+    """Tendon length (in L0T) carrying *force_f0* (inverse of the SE curve)."""
+    g = general
+    y = max(force_f0, 1e-12) / (g["cT"] * g["kT"])
+    return g["kT"] * (y + math.log(-math.expm1(-y))) + g["LrT"]
+
+
+def optimal_length(model, fascicle_length: float = 1.0) -> float:
+    """Musculotendon length (m) putting the fascicle at *fascicle_length* L0
+    with the tendon stretched by the passive force there."""
+    L0, L0T, g = _geometry(model)
+    lmax = model.lmax
+    p = g["c1"] * g["k1"] * _softplus((fascicle_length / lmax - g["Lr1"]) / g["k1"])
+    return (L0 * fascicle_length + L0T * tendon_length_at_force(p, g)) / 100.0
+
+
+def _run(model, name, t, length, activation, frequency=None) -> ProtocolResult:
+    if frequency is None:
+        frequency = np.zeros_like(t)
+    r = model.simulate(t, length, activation, frequency if model.needs_frequency else None)
+    warnings = list(getattr(r, "warnings", []) or [])
+    return ProtocolResult(name, np.asarray(r.time), np.asarray(length), np.asarray(r.activation),
+                          np.asarray(frequency), np.asarray(r.force), np.asarray(r.force_f0),
+                          np.asarray(r.fascicle_length), np.asarray(r.fascicle_velocity),
+                          warnings=warnings)
+
+
+def _time(duration: float, dt: float) -> np.ndarray:
+    n = int(round(duration / dt)) + 1
+    return np.linspace(0.0, duration, n)
+
+
+def _smooth_step(t, t0, t1):
+    """0 before t0, 1 after t1, a linear ramp between."""
+    if t1 <= t0:
+        return (t >= t0).astype(float)
+    return np.clip((t - t0) / (t1 - t0), 0.0, 1.0)
+
+
+# -- time-series protocols ---------------------------------------------------------
+
+def twitch(model, length=None, pulse: float = 0.02, start: float = 0.05, duration: float = 0.5,
+           frequency: float = 50.0, dt: float = 1e-3) -> ProtocolResult:
+    """Isometric twitch: a brief full-activation pulse of *pulse* s (default
+    20 ms; FES: one *pulse* at *frequency* pps).  The model is rate-coded, so
+    a "twitch" is the response to this short burst.
+
+    Parameters
+    ----------
+    length : float, m, optional
+        Musculotendon length (default :func:`optimal_length`).
+    pulse, start, duration, dt : float, s
+    """
+    t = _time(duration, dt)
+    lm = optimal_length(model) if length is None else float(length)
+    u = ((t >= start) & (t < start + pulse)).astype(float)
+    f = np.full_like(t, float(frequency))
+    return _run(model, "twitch", t, np.full_like(t, lm), u, f)
+
+
+def tetanus(model, frequency: float | None = None, activation: float = 1.0, length=None,
+            on: float = 0.1, off: float = 0.6, duration: float = 0.9, dt: float = 1e-3) -> ProtocolResult:
+    """Isometric tetanus from *on* to *off* s.
+
+    For Intramuscular FES the stimulus runs at *frequency* pps (default 40)
+    with *activation* of the PCSA recruited; the natural strategies take
+    *activation* (their firing rate follows from it).
+    """
+    t = _time(duration, dt)
+    lm = optimal_length(model) if length is None else float(length)
+    gate = ((t >= on) & (t < off)).astype(float)
+    f = np.full_like(t, 40.0 if frequency is None else float(frequency))
+    return _run(model, "tetanus", t, np.full_like(t, lm), gate * float(activation), f)
+
+
+def activation_ramp(model, peak: float = 1.0, length=None, start: float = 0.1, rise: float = 1.0,
+                    hold: float = 0.3, fall: float = 0.2, frequency: float = 40.0, dt: float = 1e-3) -> ProtocolResult:
+    """Isometric ramp of activation 0 -> *peak* over *rise* s, hold, ramp back down."""
+    duration = start + rise + hold + fall + 0.2
+    t = _time(duration, dt)
+    lm = optimal_length(model) if length is None else float(length)
+    up = _smooth_step(t, start, start + rise)
+    down = 1 - _smooth_step(t, start + rise + hold, start + rise + hold + fall)
+    u = float(peak) * np.minimum(up, down)
+    return _run(model, "activation-ramp", t, np.full_like(t, lm), u, np.full_like(t, float(frequency)))
+
+
+def sine_activation(model, hz: float = 2.0, mean: float = 0.5, amplitude: float = 0.5, length=None,
+                    duration: float = 2.0, frequency: float = 40.0, dt: float = 1e-3) -> ProtocolResult:
+    """Isometric sinusoidal activation mean - amplitude cos(2 pi hz t), clipped to [0, 1]."""
+    t = _time(duration, dt)
+    lm = optimal_length(model) if length is None else float(length)
+    u = np.clip(mean - amplitude * np.cos(2 * np.pi * hz * t), 0.0, 1.0)
+    return _run(model, "sine-activation", t, np.full_like(t, lm), u, np.full_like(t, float(frequency)))
+
+
+def length_ramp(model, velocity: float = 1.0, activation: float = 1.0, start_length: float | None = None,
+                excursion: float = 0.3, settle: float = 0.4, frequency: float = 40.0,
+                dt: float = 1e-3) -> ProtocolResult:
+    """Isovelocity ramp of the musculotendon length at *velocity* L0/s
+    (positive = stretch, negative = shortening) over *excursion* L0, after
+    *settle* s of isometric activation.
+
+    The path starts where the fascicle would be at 1 - excursion/2 (stretch)
+    or 1 + excursion/2 (shortening) L0, so that the ramp passes through L0.
+    """
+    if velocity == 0:
+        raise ValueError("velocity must not be 0 L0/s")
+    L0, _L0T, _g = _geometry(model)
+    sign = 1.0 if velocity > 0 else -1.0
+    l_start = (1.0 - sign * excursion / 2) if start_length is None else float(start_length)
+    lm0 = optimal_length(model, l_start)
+    ramp_time = excursion / abs(velocity)
+    duration = settle + ramp_time + 0.2
+    t = _time(duration, min(dt, ramp_time / 50))
+    travel = np.clip(t - settle, 0.0, ramp_time) * velocity * L0 / 100.0
+    u = _smooth_step(t, 0.0, 0.05) * float(activation)
+    name = "stretch" if velocity > 0 else "shortening"
+    return _run(model, name, t, lm0 + travel, u, np.full_like(t, float(frequency)))
+
+
+def stretch(model, velocity: float = 1.0, **kw) -> ProtocolResult:
+    """Isovelocity stretch at *velocity* L0/s (see :func:`length_ramp`)."""
+    return length_ramp(model, abs(velocity), **kw)
+
+
+def shortening(model, velocity: float = 1.0, **kw) -> ProtocolResult:
+    """Isovelocity shortening at *velocity* L0/s (see :func:`length_ramp`)."""
+    return length_ramp(model, -abs(velocity), **kw)
+
+
+# -- sweeps ------------------------------------------------------------------------
+
+def force_length(model, activation: float = 1.0, lengths=None, hold: float = 0.5, frequency: float = 60.0,
+                 dt: float = 1e-3) -> ProtocolResult:
+    """Steady isometric force at a set of fascicle lengths (L0).
+
+    Each length is held for *hold* s at *activation* and once passive; the
+    result's x is the final fascicle length, y the total force and passive the
+    passive force (F0).  The time series are those of the last active hold.
+    """
+    lengths = np.linspace(0.6, 1.6, 11) if lengths is None else np.asarray(lengths, float)
+    t = _time(hold, dt)
+    u = _smooth_step(t, 0.0, 0.05) * float(activation)
+    f = np.full_like(t, float(frequency))
+    xs, ys, ps = [], [], []
+    last = None
+    warnings = []
+    for lf in lengths:
+        lm = np.full_like(t, optimal_length(model, float(lf)))
+        active = _run(model, "force-length", t, lm, u, f)
+        passive = _run(model, "force-length", t[:2], lm[:2], np.zeros(2), f[:2])
+        xs.append(active.fascicle_length[-1])
+        ys.append(active.force_f0[-1])
+        ps.append(passive.force_f0[-1])
+        warnings += active.warnings
+        last = active
+    last.x, last.y, last.passive = np.array(xs), np.array(ys), np.array(ps)
+    last.x_label, last.y_label = "fascicle length (L0)", "force (F0)"
+    last.warnings = sorted(set(warnings))
+    return last
+
+
+def force_velocity(model, activation: float = 1.0, velocities=None, frequency: float = 60.0,
+                   dt: float = 5e-4) -> ProtocolResult:
+    """Force at L0 during isovelocity ramps at each velocity (L0/s).
+
+    x is the measured fascicle velocity where the fascicle crosses L0, y the
+    force there (F0).  The time series are those of the last ramp.
+    """
+    velocities = np.array([-4, -2, -1, -0.5, -0.25, 0.25, 0.5, 1, 2]) if velocities is None \
+        else np.asarray(velocities, float)
+    xs, ys = [], []
+    last = None
+    for v in velocities:
+        r = length_ramp(model, float(v), activation, excursion=0.3, settle=0.4, frequency=frequency, dt=dt)
+        L = r.fascicle_length
+        moving = r.time > 0.4
+        cross = np.flatnonzero(moving[1:] & (np.sign(L[1:] - 1.0) != np.sign(L[:-1] - 1.0)))
+        k = int(cross[0]) + 1 if len(cross) else int(np.argmin(np.abs(L - 1.0)))
+        xs.append(r.fascicle_velocity[k])
+        ys.append(r.force_f0[k])
+        last = r
+    order = np.argsort(xs)
+    last.protocol = "force-velocity"
+    last.x, last.y = np.array(xs)[order], np.array(ys)[order]
+    last.x_label, last.y_label = "fascicle velocity (L0/s)", "force (F0)"
+    return last
+
+
+def run(model, protocol: str, **options) -> ProtocolResult:
+    """Run protocol *protocol* (a key of :data:`PROTOCOLS`) with *options*."""
+    funcs = {"twitch": twitch, "tetanus": tetanus, "activation-ramp": activation_ramp,
+             "sine-activation": sine_activation, "stretch": stretch, "shortening": shortening,
+             "force-length": force_length, "force-velocity": force_velocity}
+    if protocol not in funcs:
+        raise ValueError(f"unknown protocol {protocol!r}; choose one of {', '.join(funcs)}")
+    return funcs[protocol](model, **options)
