@@ -253,18 +253,34 @@ class FiberType:
             self.v05 = new
             return
         r = new / old
-        self._scale_velocity(r)
+        trial = self.copy()
+        trial._scale_velocity(r)
         if scale_f05:
-            self.f05 *= r
-            for t in TIME_CONSTANTS:
-                setattr(self, t, getattr(self, t) / r)
-        self.v05 = new
+            trial.f05 *= r
+            trial._divide_time_constants(r)
+        trial.v05 = new
+        self._commit_rescale(trial, "V0.5", value)
 
     def _scale_velocity(self, r: float) -> None:
         self.Vmax *= r
         self.bV *= r
         self.ch0 *= r
         self.ch3 *= r
+
+    def _divide_time_constants(self, r: float) -> None:
+        for t in TIME_CONSTANTS:
+            setattr(self, t, getattr(self, t) / r if r != 0 else math.inf)
+
+    def _commit_rescale(self, trial: "FiberType", field_: str, value) -> None:
+        """Adopt *trial*'s numbers unless the rescale produced non-finite or
+        vanishing values (a ratio too extreme to apply)."""
+        for a in NUMERIC_FIELDS:
+            v = getattr(trial, a)
+            if not math.isfinite(v) or (v == 0 and getattr(self, a) != 0 and a in ("f05", "v05")):
+                raise ValidationError(self.label, field_, value,
+                                      f"rescaling by that ratio makes {FIELD_LABELS.get(a, a)} non-finite")
+        for a in NUMERIC_FIELDS:
+            setattr(self, a, getattr(trial, a))
 
     def set_f05(self, value, scale: str = "time-constants") -> None:
         """Change f0.5 (pps) with one of the three outcomes of SPEC 1.3.
@@ -281,15 +297,15 @@ class FiberType:
             raise ValueError(f"scale must be one of {F05_SCALES}, not {scale!r}")
         new = check_entry(self, "f05", value)
         old = self.f05
+        trial = self.copy()
         if old != 0 and scale != "none":
             r = new / old
-            for t in TIME_CONSTANTS:
-                setattr(self, t, getattr(self, t) / r)
-            if scale == "time-constants-and-v05":
-                if self.v05 != 0:
-                    self._scale_velocity(r)
-                    self.v05 *= r
-        self.f05 = new
+            trial._divide_time_constants(r)
+            if scale == "time-constants-and-v05" and trial.v05 != 0:
+                trial._scale_velocity(r)
+                trial.v05 *= r
+        trial.f05 = new
+        self._commit_rescale(trial, "f0.5", value)
 
     def rescale_fl_for_sarcomere(self, sl_old: float, sl_new: float) -> None:
         """Rescale FL_omega for a new optimal sarcomere length (SPEC 1.3)."""
