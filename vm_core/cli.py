@@ -1,8 +1,7 @@
 """The ``virtual-muscle`` command line.
 
 Subcommands: ``convert`` and ``info`` (here), and the simulator's
-``simulate``, ``export`` and ``plot`` (registered from
-:mod:`vm_core.model.cli_commands` when it exists).  None of them needs Qt
+``simulate``, ``export`` and ``plot`` (:mod:`vm_core.cli_sim`).  None of them needs Qt
 except ``plot``, which imports its renderer only when it runs.  Errors print
 one line and exit with status 1 (2 for usage errors).
 """
@@ -80,13 +79,8 @@ def build_parser() -> argparse.ArgumentParser:
     i.add_argument("file")
     i.add_argument("--fiber-types", help="fiber-type database for a muscle database (overrides the stored one)")
     i.set_defaults(func=_info)
-    try:
-        from .model import cli_commands
-    except ImportError as e:  # the simulator's commands are optional at import time
-        if "cli_commands" not in str(e) and "vm_core.model" not in str(e):
-            raise
-    else:
-        cli_commands.register(sub)
+    from . import cli_sim  # simulate, export, plot (the simulator is imported when they run)
+    cli_sim.register(sub)
     return p
 
 

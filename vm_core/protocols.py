@@ -229,21 +229,22 @@ def shortening(model, velocity: float = 1.0, **kw) -> ProtocolResult:
 # -- sweeps ------------------------------------------------------------------------
 
 def force_length(model, activation: float = 1.0, lengths=None, hold: float = 0.5, frequency: float = 60.0,
-                 dt: float = 1e-3) -> ProtocolResult:
+                 dt: float = 1e-3, progress=None) -> ProtocolResult:
     """Steady isometric force at a set of fascicle lengths (L0).
 
     Each length is held for *hold* s at *activation* and once passive; the
     result's x is the final fascicle length, y the total force and passive the
     passive force (F0).  The time series are those of the last active hold.
+    *progress(fraction)* is called after each length.
     """
-    lengths = np.linspace(0.6, 1.6, 11) if lengths is None else np.asarray(lengths, float)
+    lengths = np.linspace(0.5, 1.7, 25) if lengths is None else np.asarray(lengths, float)
     t = _time(hold, dt)
     u = _smooth_step(t, 0.0, 0.05) * float(activation)
     f = np.full_like(t, float(frequency))
     xs, ys, ps = [], [], []
     last = None
     warnings = []
-    for lf in lengths:
+    for k, lf in enumerate(lengths):
         lm = np.full_like(t, optimal_length(model, float(lf)))
         active = _run(model, "force-length", t, lm, u, f)
         passive = _run(model, "force-length", t[:2], lm[:2], np.zeros(2), f[:2])
@@ -252,6 +253,8 @@ def force_length(model, activation: float = 1.0, lengths=None, hold: float = 0.5
         ps.append(passive.force_f0[-1])
         warnings += active.warnings
         last = active
+        if progress is not None:
+            progress((k + 1) / len(lengths))
     last.x, last.y, last.passive = np.array(xs), np.array(ys), np.array(ps)
     last.x_label, last.y_label = "fascicle length (L0)", "force (F0)"
     last.warnings = sorted(set(warnings))
@@ -259,17 +262,18 @@ def force_length(model, activation: float = 1.0, lengths=None, hold: float = 0.5
 
 
 def force_velocity(model, activation: float = 1.0, velocities=None, frequency: float = 60.0,
-                   dt: float = 5e-4) -> ProtocolResult:
+                   dt: float = 5e-4, progress=None) -> ProtocolResult:
     """Force at L0 during isovelocity ramps at each velocity (L0/s).
 
     x is the measured fascicle velocity where the fascicle crosses L0, y the
     force there (F0).  The time series are those of the last ramp.
+    *progress(fraction)* is called after each velocity.
     """
     velocities = np.array([-4, -2, -1, -0.5, -0.25, 0.25, 0.5, 1, 2]) if velocities is None \
         else np.asarray(velocities, float)
     xs, ys = [], []
     last = None
-    for v in velocities:
+    for j, v in enumerate(velocities):
         r = length_ramp(model, float(v), activation, excursion=0.3, settle=0.4, frequency=frequency, dt=dt)
         L = r.fascicle_length
         moving = r.time > 0.4
@@ -278,6 +282,8 @@ def force_velocity(model, activation: float = 1.0, velocities=None, frequency: f
         xs.append(r.fascicle_velocity[k])
         ys.append(r.force_f0[k])
         last = r
+        if progress is not None:
+            progress((j + 1) / len(velocities))
     order = np.argsort(xs)
     last.protocol = "force-velocity"
     last.x, last.y = np.array(xs)[order], np.array(ys)[order]

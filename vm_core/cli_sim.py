@@ -1,0 +1,227 @@
+"""The simulator's subcommands of ``virtual-muscle``: simulate, export, plot.
+
+Registered by :mod:`vm_core.cli`; the simulator (numba) is imported only when
+one of them runs, and ``plot`` imports its Qt renderer only for pictures.
+"""
+from __future__ import annotations
+
+import csv
+import os
+import sys
+
+import numpy as np
+
+from .errors import VMError
+
+STRATEGY_CHOICES = ["natural-discrete-bc", "natural-discrete", "natural-continuous", "intramuscular-fes"]
+OUT_COLUMNS = ("time", "force", "activation", "force_f0", "fascicle_length", "fascicle_velocity")
+
+
+class CLIError(VMError):
+    """A command-line input problem (one line, exit status 1)."""
+
+
+# -- helpers -----------------------------------------------------------------------
+
+def open_model(db_path, muscle: str, recruitment=None, fiber_types=None):
+    """A runnable model from a muscle database (.json/.mat) or an exported model file."""
+    from .io import detect_kind, load
+    kind = detect_kind(db_path)
+    import vm_core.model as vm_model
+    if kind == "model":
+        model = vm_model.load_model(db_path, muscle)
+        if recruitment and vm_model.normalize_strategy(recruitment) != model.strategy:
+            raise CLIError(f"{db_path}: the exported model of {muscle!r} is {model.strategy}; an exported model's "
+                           "strategy is fixed (export it again with --recruitment)")
+        return model
+    if kind != "muscles":
+        raise CLIError(f"{db_path}: is a fiber-type database; simulate needs a muscle database or a model file")
+    mdb = load(db_path, fiber_types=fiber_types)
+    if muscle not in mdb:
+        raise CLIError(f"{db_path}: no muscle {muscle!r}; it has {', '.join(repr(n) for n in mdb.names() if n)}")
+    return vm_model.build_model(mdb, muscle, recruitment=recruitment)
+
+
+def read_input_csv(path) -> dict:
+    """Columns time (s), length (m), activation and optional frequency (pps)."""
+    try:
+        with open(path, newline="", encoding="utf-8") as f:
+            rows = list(csv.reader(f))
+    except UnicodeDecodeError:
+        raise CLIError(f"{path}: not a text CSV file") from None
+    if not rows:
+        raise CLIError(f"{path}: empty CSV file; expected a header row with time,length,activation")
+    header = [h.strip().lower() for h in rows[0]]
+    missing = [c for c in ("time", "length", "activation") if c not in header]
+    if missing:
+        raise CLIError(f"{path}: bad CSV header {rows[0]!r}: missing column(s) {', '.join(missing)} "
+                       "(need time, length, activation and optionally frequency)")
+    cols = {c: header.index(c) for c in ("time", "length", "activation", "frequency") if c in header}
+    data = {c: [] for c in cols}
+    for k, row in enumerate(rows[1:], start=2):
+        if not row or all(not x.strip() for x in row):
+            continue
+        for c, j in cols.items():
+            try:
+                data[c].append(float(row[j]))
+            except (IndexError, ValueError):
+                raise CLIError(f"{path}: line {k}: column {c!r} is not a number ({row[j] if j < len(row) else ''!r})") \
+                    from None
+    if not data["time"]:
+        raise CLIError(f"{path}: no data rows")
+    out = {c: np.asarray(v, dtype=float) for c, v in data.items()}
+    t = out["time"]
+    if len(t) > 1 and not np.all(np.diff(t) > 0):
+        k = int(np.flatnonzero(np.diff(t) <= 0)[0]) + 1
+        raise CLIError(f"{path}: time must be strictly increasing (data row {k + 1}: {t[k]!r} after {t[k - 1]!r})")
+    return out
+
+
+def write_columns_csv(path, columns: dict) -> None:
+    from .io.atomic import atomic_path
+    names = list(columns)
+    arrays = [np.asarray(columns[n], dtype=float) for n in names]
+    with atomic_path(path) as tmp:
+        with open(tmp, "w", newline="", encoding="utf-8") as f:
+            w = csv.writer(f)
+            w.writerow(names)
+            for row in zip(*arrays):
+                w.writerow([repr(float(x)) for x in row])
+
+
+class Progress:
+    """A text progress bar on stderr (only when it is a terminal or forced)."""
+
+    def __init__(self, label: str, stream=None):
+        self.label = label
+        self.stream = stream or sys.stderr
+        self.last = -1
+
+    def __call__(self, fraction: float) -> None:
+        pct = int(100 * min(max(fraction, 0.0), 1.0))
+        if pct == self.last:
+            return
+        self.last = pct
+        bar = "#" * (pct // 5) + "." * (20 - pct // 5)
+        self.stream.write(f"\r{self.label} [{bar}] {pct:3d}%")
+        if pct >= 100:
+            self.stream.write("\n")
+        self.stream.flush()
+
+
+# -- subcommands -----------------------------------------------------------------------
+
+def _simulate(args) -> int:
+    model = open_model(args.db, args.muscle, args.recruitment, args.fiber_types)
+    data = read_input_csv(args.input)
+    freq = data.get("frequency")
+    if model.needs_frequency and freq is None:
+        raise CLIError(f"{args.input}: Intramuscular FES needs a 'frequency' column (pps)")
+    r = model.simulate(data["time"], data["length"], data["activation"], freq)
+    write_columns_csv(args.output, {c: getattr(r, c) for c in OUT_COLUMNS})
+    for (a, b) in getattr(r, "out_of_range_intervals", []) or []:
+        print(f"warning: fascicle length outside 0.5..1.8 L0 from t = {a:g} s to {b:g} s", file=sys.stderr)
+    print(f"simulated {model.name} ({model.strategy}, {len(r.time)} samples) -> {args.output}")
+    return 0
+
+
+def _export(args) -> int:
+    from .io import detect_kind, load
+    if detect_kind(args.db) != "muscles":
+        raise CLIError(f"{args.db}: export needs a muscle database")
+    mdb = load(args.db, fiber_types=args.fiber_types)
+    missing = [n for n in args.muscle if n not in mdb]
+    if missing:
+        raise CLIError(f"{args.db}: no muscle {', '.join(map(repr, missing))}; it has "
+                       f"{', '.join(repr(n) for n in mdb.names() if n)}")
+    import vm_core.model as vm_model
+    warnings = vm_model.export_models(mdb, args.muscle, args.output, recruitment=args.recruitment)
+    for w in warnings:
+        print(f"warning: {w}", file=sys.stderr)
+    print(f"exported {', '.join(args.muscle)} -> {args.output}")
+    return 0
+
+
+PROTOCOL_OPTIONS = {  # CLI option -> protocol keyword, for the protocols that take it
+    "activation": "activation", "frequency": "frequency", "velocity": "velocity", "duration": "duration",
+}
+
+
+def _plot(args) -> int:
+    import inspect
+
+    from . import protocols as P
+    if args.protocol not in P.PROTOCOLS:
+        raise CLIError(f"unknown protocol {args.protocol!r}; choose one of {', '.join(P.PROTOCOLS)}")
+    ext = os.path.splitext(args.output)[1].lower()
+    if ext not in (".png", ".svg", ".csv"):
+        raise CLIError(f"{args.output}: write .png, .svg or .csv")
+    model = open_model(args.db, args.muscle, args.recruitment, args.fiber_types)
+    func = {"twitch": P.twitch, "tetanus": P.tetanus, "activation-ramp": P.activation_ramp,
+            "sine-activation": P.sine_activation, "stretch": P.length_ramp, "shortening": P.length_ramp,
+            "force-length": P.force_length, "force-velocity": P.force_velocity}[args.protocol]
+    params = inspect.signature(func).parameters
+    kw = {}
+    for opt, key in PROTOCOL_OPTIONS.items():
+        v = getattr(args, opt)
+        if v is None:
+            continue
+        if key not in params:
+            raise CLIError(f"--{opt} does not apply to the {args.protocol} protocol")
+        kw[key] = v
+    if args.protocol in ("stretch", "shortening"):
+        v = abs(kw.get("velocity", 1.0))
+        kw["velocity"] = v if args.protocol == "stretch" else -v
+    if "progress" in params:
+        kw["progress"] = Progress(f"{P.PROTOCOLS[args.protocol]} of {model.name}")
+    result = func(model, **kw)
+    if ext == ".csv":
+        if result.is_sweep:
+            cols = {result.x_label: result.x, result.y_label: result.y}
+            if result.passive is not None:
+                cols["passive force (F0)"] = result.passive
+        else:
+            cols = {"time": result.time, "length": result.length, "activation": result.activation,
+                    "frequency": result.frequency, "force": result.force, "force_f0": result.force_f0,
+                    "fascicle_length": result.fascicle_length, "fascicle_velocity": result.fascicle_velocity}
+        write_columns_csv(args.output, cols)
+    else:
+        from vm_gui.plotcli import render
+        render(result, args.output, title=f"{model.name}: {result.label} ({model.strategy})")
+    print(f"{result.label} of {model.name} -> {args.output}")
+    return 0
+
+
+def register(sub) -> None:
+    """Add simulate, export and plot to the subparsers *sub*."""
+    s = sub.add_parser("simulate", help="run a muscle on an input CSV (time, length m, activation[, frequency])")
+    s.add_argument("db", help="muscle database (.json/.mat) or exported model file")
+    s.add_argument("--muscle", required=True)
+    s.add_argument("--input", required=True, help="CSV with time (s), length (m), activation[, frequency (pps)]")
+    s.add_argument("--output", required=True, help="CSV written with time, force (N), activation, force_f0, "
+                   "fascicle_length (L0), fascicle_velocity (L0/s)")
+    s.add_argument("--recruitment", choices=STRATEGY_CHOICES, help="default: the database's strategy")
+    s.add_argument("--fiber-types", help="fiber-type database (overrides the stored one)")
+    s.set_defaults(func=_simulate)
+
+    e = sub.add_parser("export", help="write muscles as a self-contained runnable model file")
+    e.add_argument("db", help="muscle database (.json/.mat)")
+    e.add_argument("--muscle", required=True, action="append", help="muscle name (repeat for several)")
+    e.add_argument("-o", "--output", required=True, help="model file (.json)")
+    e.add_argument("--recruitment", choices=STRATEGY_CHOICES, help="default: the database's strategy")
+    e.add_argument("--fiber-types", help="fiber-type database (overrides the stored one)")
+    e.set_defaults(func=_export)
+
+    from .protocols import PROTOCOLS
+    p = sub.add_parser("plot", help="a test response as a picture (.png/.svg) or data (.csv)")
+    p.add_argument("db", help="muscle database (.json/.mat) or exported model file")
+    p.add_argument("--muscle", required=True)
+    p.add_argument("--protocol", required=True, help=", ".join(PROTOCOLS))
+    p.add_argument("-o", "--output", required=True, help=".png, .svg or .csv")
+    p.add_argument("--recruitment", choices=STRATEGY_CHOICES, help="default: the database's strategy")
+    p.add_argument("--fiber-types", help="fiber-type database (overrides the stored one)")
+    p.add_argument("--activation", type=float, help="activation 0..1 (tetanus, ramps, sweeps)")
+    p.add_argument("--frequency", type=float, help="stimulus frequency, pps (Intramuscular FES)")
+    p.add_argument("--velocity", type=float, help="ramp velocity, L0/s (stretch, shortening)")
+    p.add_argument("--duration", type=float, help="duration, s (twitch, tetanus, sine activation)")
+    p.set_defaults(func=_plot)

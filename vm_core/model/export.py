@@ -1,0 +1,152 @@
+"""Exported model files: self-contained JSON that runs without the databases.
+
+A model file holds one or more muscles, each with every constant at full
+precision (general parameters, per-fiber-type coefficients, unit PCSAs and
+thresholds), its recruitment strategy and its chosen outputs::
+
+    {"format": "virtual-muscle/model", "version": 1, "muscles": [ ... ]}
+"""
+from __future__ import annotations
+
+import json
+
+from ..errors import FileFormatError
+from ..io.atomic import atomic_write_text
+from .model import Model
+from .spec import ModelError, ModelSpec, from_database
+
+MODEL_FORMAT = "virtual-muscle/model"
+VERSION = 1
+
+
+def _document(specs, source: dict) -> dict:
+    from .. import __version__
+    return {"format": MODEL_FORMAT, "version": VERSION, "written_by": f"virtual-muscle {__version__}",
+            "source": source, "muscles": [s.to_dict() for s in specs]}
+
+
+def _source(mdb) -> dict:
+    return {"muscle_database": mdb.path or "", "fiber_type_database": mdb.fiber_type_db.path or
+            mdb.fiber_type_path or ""}
+
+
+def _write(path, doc: dict) -> None:
+    atomic_write_text(path, json.dumps(doc, indent=1, allow_nan=False) + "\n")
+
+
+def export_models(mdb, names, path, recruitment=None, outputs=None) -> list[str]:
+    """Write muscles *names* of *mdb* as one runnable model file.
+
+    Parameters
+    ----------
+    mdb : MuscleDatabase
+    names : str or list of str
+        Muscle names.
+    path : str or Path
+        The model file (.json).
+    recruitment : str, optional
+        Strategy key; default the database's stored one.
+    outputs : list of str, optional
+        Additional outputs; default the database's.
+
+    Returns
+    -------
+    list of str
+        Warnings of the build checks (e.g. units with PCSA 0).
+    """
+    if isinstance(names, str):
+        names = [names]
+    if not names:
+        raise ModelError("no muscle named to export")
+    specs = [from_database(mdb, n, recruitment=recruitment, outputs=outputs) for n in names]
+    _write(path, _document(specs, _source(mdb)))
+    warnings = []
+    for s in specs:
+        warnings += [f"{s.name}: {w}" for w in s.warnings]
+    return warnings
+
+
+def read_model_file(path) -> dict:
+    """The parsed document of a model file, checked for its format."""
+    try:
+        with open(path, "rb") as f:
+            data = f.read()
+    except IsADirectoryError:
+        raise FileFormatError(path, "is a folder, not a model file") from None
+    try:
+        doc = json.loads(data.decode("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as e:
+        raise FileFormatError(path, f"not a Virtual Muscle model file (unreadable JSON: {e})") from None
+    if not isinstance(doc, dict) or doc.get("format") != MODEL_FORMAT:
+        fmt = doc.get("format") if isinstance(doc, dict) else None
+        hint = "; it is a database: open it with vm_core.load" if isinstance(fmt, str) and \
+            fmt.startswith("virtual-muscle/") else ""
+        raise FileFormatError(path, f"not a Virtual Muscle model file{hint}")
+    if not isinstance(doc.get("muscles"), list):
+        raise FileFormatError(path, "model file lists no muscles")
+    if doc.get("version", 1) > VERSION:
+        raise FileFormatError(path, f"written by a newer version (model format {doc.get('version')})")
+    return doc
+
+
+def model_names(path) -> list[str]:
+    """Names of the muscles in model file *path*."""
+    return [str(m.get("name", "")) for m in read_model_file(path)["muscles"]]
+
+
+def load_model(path, muscle: str | None = None, mode: str = "fast", initial: str = "equilibrium") -> Model:
+    """Load a runnable model from an exported file; no database needed.
+
+    Parameters
+    ----------
+    path : str or Path
+    muscle : str, optional
+        Which muscle, required when the file holds several.
+    mode : {"fast", "reference"}
+    initial : {"equilibrium", "closed-form"}
+    """
+    doc = read_model_file(path)
+    entries = doc["muscles"]
+    names = [str(m.get("name", "")) for m in entries]
+    if muscle is None:
+        if len(entries) != 1:
+            raise ModelError(f"{path} holds {len(entries)} muscles ({', '.join(names)}); name one with muscle=")
+        entry = entries[0]
+    else:
+        if muscle not in names:
+            raise ModelError(f"{path} has no muscle {muscle!r}; it holds {', '.join(names)}")
+        entry = entries[names.index(muscle)]
+    try:
+        spec = ModelSpec.from_dict(entry)
+    except (ModelError, ValueError) as e:
+        raise FileFormatError(path, f"damaged model of {entry.get('name')!r}: {e}") from None
+    return Model(spec, initial=initial, mode=mode)
+
+
+def rebuild_models(path, mdb, recruitment=None, outputs=None) -> dict:
+    """Regenerate, from the current databases and strategy, the muscles of
+    model file *path* whose names *mdb* has; keep the others as they are.
+
+    Returns
+    -------
+    dict
+        ``{"rebuilt": [names], "kept": [names not in mdb]}``.
+    """
+    doc = read_model_file(path)
+    rebuilt, kept, new_entries = [], [], []
+    specs = {}
+    for entry in doc["muscles"]:
+        name = str(entry.get("name", ""))
+        if name in mdb:
+            spec = from_database(mdb, name, recruitment=recruitment,
+                                 outputs=outputs if outputs is not None else entry.get("outputs"))
+            specs[name] = spec
+            new_entries.append(spec.to_dict())
+            rebuilt.append(name)
+        else:
+            new_entries.append(entry)
+            kept.append(name)
+    doc["muscles"] = new_entries
+    doc["source"] = _source(mdb)
+    _write(path, doc)
+    return {"rebuilt": rebuilt, "kept": kept}
