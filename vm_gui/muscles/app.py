@@ -62,6 +62,7 @@ def main(argv=None) -> int:
         n = min(2, len(w.mdb.muscles))
         if n:
             w.select_rows(list(range(n)))
+        w.preview.protocol.setCurrentIndex(max(w.preview.protocol.findData("tetanus"), 0))
         rc = save_screenshot(w, args.screenshot, 1500, 950)
         w.undo_stack.setClean()
         w.close()

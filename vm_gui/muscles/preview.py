@@ -28,6 +28,20 @@ MAX_MUSCLES = 6
 DEBOUNCE_MS = 30
 
 
+SI_UNITS = ("N", "s", "m")
+
+
+def _label(plot, side, name, unit=""):
+    """Axis label; SI prefixes (mN, ms) only for SI units, never for F0 or L0."""
+    axis = plot.getPlotItem().getAxis(side)
+    if unit in SI_UNITS:
+        axis.enableAutoSIPrefix(True)
+        plot.setLabel(side, name, units=unit)
+    else:
+        axis.enableAutoSIPrefix(False)
+        plot.setLabel(side, f"{name} ({unit})" if unit else name, units=None)
+
+
 class _Signals(QObject):
     done = Signal(int, object)
 
@@ -220,9 +234,10 @@ class PreviewPanel(QWidget):
             t.setPos(0, 0)
             return
         xl = result.get("xlabel", ("Time", "s"))
-        self.plot.setLabel("bottom", xl[0], units=xl[1])
-        self.extra.setLabel("bottom", xl[0], units=xl[1])
-        self.plot.setLabel("left", *result.get("ylabel", ("Force", "N")))
+        _label(self.plot, "bottom", *xl)
+        _label(self.extra, "bottom", *xl)
+        _label(self.plot, "left", *result.get("ylabel", ("Force", "N")))
+        _label(self.extra, "left", "Outputs" if xl[1] == "s" else "Passive force", "" if xl[1] == "s" else "F0")
         muscles = list(dict.fromkeys(c["muscle"] for c in result["curves"]))
         strategies = list(dict.fromkeys(c["strategy"] for c in result["curves"]))
         for c in result["curves"]:

@@ -5,19 +5,31 @@ Models come from ``vm_core.build_model`` and the test responses from
 """
 from __future__ import annotations
 
+import re
+
 import numpy as np
 
 from vm_core.muscles import OUTPUTS, RECRUITMENT
 
+def _protocol_list():
+    """(key, label, tooltip) of the core's protocols, in its order."""
+    try:
+        from vm_core import protocols
+    except ImportError:
+        return [("twitch", "Twitch", "")]
+    out = []
+    for key, label in protocols.PROTOCOLS.items():
+        fn = getattr(protocols, key.replace("-", "_"), None)
+        if fn is None:
+            fn = {"sine-activation": getattr(protocols, "sine_activation", None)}.get(key)
+        doc = (fn.__doc__ or "").strip().split("\n\n")[0].replace("\n", " ") if fn else ""
+        doc = re.sub(r":func:`(\w+)`", r"\1", doc).replace("*", "")
+        out.append((key, label, " ".join(doc.split())))
+    return out
+
+
 #: (key, label, tooltip) of the preview protocols, in menu order
-PROTOCOLS = [
-    ("twitch", "Twitch", "A brief full activation at L0: the twitch force"),
-    ("tetanus", "Tetanus", "Full activation held, then released, at L0"),
-    ("activation_ramp", "Activation ramp", "Activation rising slowly from 0 to 1 at L0: recruitment"),
-    ("sinusoidal_activation", "Sinusoidal activation", "Activation 0 to 1 at 1 Hz, isometric"),
-    ("length_ramps", "Length ramps", "Stretch and shortening ramps at constant activation"),
-    ("force_length", "Force-length sweep", "Steady isometric force at full activation versus length"),
-]
+PROTOCOLS = _protocol_list()
 PROTOCOL_KEYS = [k for k, _l, _t in PROTOCOLS]
 
 OUTPUT_LABELS = {"activation": "activation", "force_f0": "force (F0)",
@@ -38,30 +50,12 @@ def _protocols():
     return build, protocols
 
 
-def _get(res, name):
-    if isinstance(res, dict):
-        return res.get(name)
-    return getattr(res, name, None)
-
-
-def run_protocol(protocols, key: str, model):
-    """Run protocol *key* on *model*; returns the core's result."""
-    fn = getattr(protocols, key, None)
-    if fn is None and hasattr(protocols, "run"):
-        return protocols.run(key, model)
-    if fn is None:
-        raise SimulatorUnavailable(f"vm_core.protocols has no {key!r}")
-    return fn(model)
-
-
-def _xy(res, key):
-    """(x, xlabel, force) of a protocol result."""
-    for xname, label in (("time", ("Time", "s")), ("length", ("Musculotendon length", "m")),
-                         ("fascicle_length", ("Fascicle length", "L0"))):
-        x = _get(res, xname)
-        if x is not None and (xname == "time" or key == "force_length"):
-            return np.asarray(x, float), label
-    raise ValueError(f"protocol {key!r} returned no time or length axis")
+def _axis_label(text: str) -> tuple[str, str]:
+    """'fascicle length (L0)' -> ('Fascicle length', 'L0')."""
+    if "(" in text and text.endswith(")"):
+        name, unit = text[:-1].split("(", 1)
+        return name.strip().capitalize(), unit.strip()
+    return text.capitalize(), ""
 
 
 def compute(job: dict) -> dict:
@@ -70,29 +64,35 @@ def compute(job: dict) -> dict:
     Returns
     -------
     dict
-        ``curves``: [{muscle, strategy, label, x, y}] force in N;
-        ``extra``: the same for the additional outputs; ``notes``; ``xlabel``.
+        ``curves``: [{muscle, strategy, label, x, y}] (force in N against
+        time, or for the sweeps the steady force in F0 against the swept
+        variable); ``extra``: the additional outputs against time;
+        ``notes``; ``xlabel``/``ylabel`` as (name, unit).
     """
     build, protocols = _protocols()
     db, key = job["db"], job["protocol"]
     multi_s = len(job["strategies"]) > 1
     curves, extra, notes = [], [], []
-    xlabel = ("Time", "s")
+    xlabel, ylabel = ("Time", "s"), ("Force", "N")
     for name in job["names"]:
         for strat in job["strategies"]:
             model = build(db, name, recruitment=strat, outputs=job["outputs"])
-            for w in getattr(model, "warnings", None) or getattr(getattr(model, "spec", None), "warnings", []) or []:
+            res = protocols.run(model, key)
+            for w in list(model.spec.warnings) + list(res.warnings):
                 if w not in notes:
                     notes.append(str(w))
-            res = run_protocol(protocols, key, model)
-            x, xlabel = _xy(res, key)
             label = name + (f" — {RECRUITMENT[strat][0]}" if multi_s else "")
-            curves.append({"muscle": name, "strategy": strat, "label": label, "x": x,
-                           "y": np.asarray(_get(res, "force"), float)})
+            if res.is_sweep:
+                xlabel, ylabel = _axis_label(res.x_label), _axis_label(res.y_label)
+                curves.append({"muscle": name, "strategy": strat, "label": label, "x": np.asarray(res.x),
+                               "y": np.asarray(res.y)})
+                if res.passive is not None:
+                    extra.append({"muscle": name, "strategy": strat, "label": f"{label}: passive (F0)",
+                                  "x": np.asarray(res.x), "y": np.asarray(res.passive)})
+                continue
+            curves.append({"muscle": name, "strategy": strat, "label": label, "x": np.asarray(res.time),
+                           "y": np.asarray(res.force)})
             for out in job["outputs"]:
-                y = _get(res, out)
-                if y is not None:
-                    extra.append({"muscle": name, "strategy": strat, "label": f"{label}: {OUTPUT_LABELS[out]}",
-                                  "x": x, "y": np.asarray(y, float)})
-    ylabel = ("Force", "N")
+                extra.append({"muscle": name, "strategy": strat, "label": f"{label}: {OUTPUT_LABELS[out]}",
+                              "x": np.asarray(res.time), "y": np.asarray(getattr(res, out))})
     return {"curves": curves, "extra": extra, "notes": notes, "xlabel": xlabel, "ylabel": ylabel}

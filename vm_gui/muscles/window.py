@@ -118,7 +118,7 @@ class MusclesWindow(QMainWindow):
         split.addWidget(self.preview)
         split.setStretchFactor(0, 3)
         split.setStretchFactor(1, 2)
-        split.setSizes([480, 380])
+        split.setSizes([380, 480])
         lay.addWidget(split, 1)
         self.setCentralWidget(central)
         self._selection_hooks()
