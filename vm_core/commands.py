@@ -12,6 +12,7 @@ from __future__ import annotations
 import copy
 
 from .fibertypes import (FIELD_LABELS, FIELD_UNITS, GENERAL_UNITS, FiberType, FiberTypeDatabase)
+from .naming import unique_name
 from .muscles import (MUSCLE_LABELS, MUSCLE_UNITS, OUTPUTS, RECRUITMENT, Muscle, MuscleDatabase)
 
 
@@ -280,11 +281,7 @@ class PasteFiberType(Command):
             self.db.fiber_types.append(ft)
         else:
             others = [f.name for i, f in enumerate(self.db.fiber_types) if i != self.index]
-            if ft.name in others:
-                base, k = ft.name, 2
-                while f"{base} ({k})" in others:
-                    k += 1
-                ft.name = f"{base} ({k})"
+            ft.name = unique_name(ft.name, others)
             self.db.fiber_types[self.index] = ft
 
 

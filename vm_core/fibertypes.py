@@ -14,6 +14,7 @@ import math
 from dataclasses import dataclass, field, fields
 
 from .errors import ValidationError
+from .naming import NamedCollection
 
 # ---------------------------------------------------------------------------
 # Field tables
@@ -393,8 +394,8 @@ def rescaled_fl_omega(omega: float, beta: float, rho: float, sl_old: float, sl_n
     sl_old, sl_new : float
         Old and new optimal sarcomere lengths, um.
     """
-    if omega == 0 or beta == 0 or rho == 0 or sl_old == sl_new:
-        return omega
+    if not (omega > 0 and beta > 0 and rho > 0) or sl_old == sl_new:
+        return omega  # no FL curve to rescale (omega stays 0 when it was 0)
     t = (-math.log(0.9)) ** (1.0 / rho)
     L1 = (1 - omega * t) ** (1.0 / beta) if 1 - omega * t > 0 else 0.0
     L2 = (1 + omega * t) ** (1.0 / beta)
@@ -472,7 +473,7 @@ def check_general_entry(attr: str, value) -> float:
 # Database
 # ---------------------------------------------------------------------------
 
-class FiberTypeDatabase:
+class FiberTypeDatabase(NamedCollection):
     """A list of fiber types, one set of general parameters and a comment.
 
     Attributes
@@ -487,6 +488,10 @@ class FiberTypeDatabase:
     """
 
     kind = "fiber-types"
+    _kind = "fiber type"
+
+    def _items(self) -> list:
+        return self.fiber_types
 
     def __init__(self, fiber_types=None, general=None, path=None):
         self.fiber_types: list[FiberType] = list(fiber_types or [])
@@ -497,32 +502,6 @@ class FiberTypeDatabase:
     def __repr__(self) -> str:
         names = ", ".join(repr(f.name) for f in self.fiber_types)
         return f"FiberTypeDatabase([{names}], sarcomere_length={self.general.sarcomere_length:g} um)"
-
-    def __len__(self) -> int:
-        return len(self.fiber_types)
-
-    def __iter__(self):
-        return iter(self.fiber_types)
-
-    def __getitem__(self, key) -> FiberType:
-        if isinstance(key, int):
-            return self.fiber_types[key]
-        for ft in self.fiber_types:
-            if ft.name == key:
-                return ft
-        raise KeyError(f"no fiber type {key!r}; the database has {self.names()}")
-
-    def __contains__(self, name) -> bool:
-        return any(ft.name == name for ft in self.fiber_types)
-
-    def index(self, name: str) -> int:
-        for i, ft in enumerate(self.fiber_types):
-            if ft.name == name:
-                return i
-        raise KeyError(f"no fiber type {name!r}; the database has {self.names()}")
-
-    def names(self) -> list[str]:
-        return [ft.name for ft in self.fiber_types]
 
     def ranked_names(self) -> list[str]:
         """Named fiber types in recruitment-rank order (ties keep database order)."""
@@ -547,16 +526,6 @@ class FiberTypeDatabase:
         return db
 
     # -- edits -----------------------------------------------------------------
-    def unique_name(self, base: str) -> str:
-        """A name not used in this database, derived from *base*."""
-        base = base or "New"
-        if base not in self:
-            return base
-        i = 2
-        while f"{base} ({i})" in self:
-            i += 1
-        return f"{base} ({i})"
-
     def add_copy(self, source: str | int | None = None, name: str | None = None) -> FiberType:
         """Append a copy of fiber type *source* (default: the first, or a new
         default type when the database is empty) under a new unique name."""
@@ -576,19 +545,21 @@ class FiberTypeDatabase:
         old = self.general.sarcomere_length
         if rescale and old > 0 and new != old:
             s = new / old
+            omegas = [rescaled_fl_omega(ft.FL_omega, ft.FL_beta, ft.FL_rho, old, new) for ft in self.fiber_types]
+            for ft, w in zip(self.fiber_types, omegas):
+                if ft.FL_omega > 0 and not (math.isfinite(w) and w > 0):
+                    raise ValidationError("database", "sarcomere length", value,
+                                          f"rescaling from {old:g} um makes FL_omega of {ft.label} "
+                                          f"{w:.4g}; it must stay > 0")
             self.general.Lr2 /= s
             self.general.k2 *= s
-            for ft in self.fiber_types:
-                ft.rescale_fl_for_sarcomere(old, new)
+            for ft, w in zip(self.fiber_types, omegas):
+                ft.FL_omega = w
         self.general.sarcomere_length = new
 
     def check_names(self) -> None:
         """Refuse duplicate names among named fiber types (SPEC 1.4)."""
-        seen, dup = set(), []
-        for n in self.names():
-            if n and n in seen and n not in dup:
-                dup.append(n)
-            seen.add(n)
+        dup = self.duplicate_names()
         if dup:
             raise ValidationError("fiber-type database", "Fiber_Type_Name", dup,
                                   "names must be unique among named fiber types")

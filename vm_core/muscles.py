@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from .apportion import apportion, format_method, parse_method
 from .errors import MappingError, ValidationError
 from .fibertypes import FiberTypeDatabase, GeneralParameters, _finite_number
+from .naming import NamedCollection
 
 DENSITY = 1.06  # g/cm^3
 
@@ -231,7 +232,7 @@ class SaveIssue:
     fiber_type: str | None = None
 
 
-class MuscleDatabase:
+class MuscleDatabase(NamedCollection):
     """A list of muscles on a fiber-type database.
 
     Attributes
@@ -248,6 +249,11 @@ class MuscleDatabase:
     """
 
     kind = "muscles"
+    _kind = "muscle"
+    _default_name = "Muscle"
+
+    def _items(self) -> list:
+        return self.muscles
 
     def __init__(self, fiber_type_db: FiberTypeDatabase | None = None, muscles=None,
                  fiber_type_path: str = "", path=None):
@@ -265,32 +271,6 @@ class MuscleDatabase:
     def __repr__(self) -> str:
         return (f"MuscleDatabase({[m.name for m in self.muscles]}, fiber types {self.columns()}, "
                 f"recruitment={self.recruitment!r})")
-
-    def __len__(self) -> int:
-        return len(self.muscles)
-
-    def __iter__(self):
-        return iter(self.muscles)
-
-    def __getitem__(self, key) -> Muscle:
-        if isinstance(key, int):
-            return self.muscles[key]
-        for m in self.muscles:
-            if m.name == key:
-                return m
-        raise KeyError(f"no muscle {key!r}; the database has {self.names()}")
-
-    def __contains__(self, name) -> bool:
-        return any(m.name == name for m in self.muscles)
-
-    def names(self) -> list[str]:
-        return [m.name for m in self.muscles]
-
-    def index(self, name: str) -> int:
-        for i, m in enumerate(self.muscles):
-            if m.name == name:
-                return i
-        raise KeyError(f"no muscle {name!r}; the database has {self.names()}")
 
     @property
     def general(self) -> GeneralParameters:
@@ -437,15 +417,6 @@ class MuscleDatabase:
         self.muscles.insert(index, m)
         return index
 
-    def unique_name(self, base: str) -> str:
-        base = base or "Muscle"
-        if base not in self:
-            return base
-        i = 2
-        while f"{base} ({i})" in self:
-            i += 1
-        return f"{base} ({i})"
-
     def paste_muscle(self, muscle: Muscle, index: int | None = None, rename: bool = True) -> int:
         """Insert a muscle from another database; fiber types matched by name.
         Refuses (MappingError) when it uses fiber types this database lacks."""
@@ -460,14 +431,6 @@ class MuscleDatabase:
         return self.add_muscle(m, index)
 
     # -- checks ----------------------------------------------------------------
-    def duplicate_names(self) -> list[str]:
-        seen, dup = set(), []
-        for n in self.names():
-            if n and n in seen and n not in dup:
-                dup.append(n)
-            seen.add(n)
-        return dup
-
     def save_issues(self, indices=None) -> list[SaveIssue]:
         """The checks of SPEC 2.2 before save or export, in the order to ask."""
         out: list[SaveIssue] = []
