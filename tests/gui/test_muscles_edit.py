@@ -341,3 +341,37 @@ def test_move_muscle_and_comments(win):
     assert win.mdb.comments == "my notes"
     win.act_undo.trigger()
     assert win.mdb.comments.startswith("Sample muscles")
+
+
+@pytest.mark.parametrize("answer", ["Save as is", "Cancel"])
+def test_save_units_as_is_or_cancel(tmp_path, win, answer):
+    win.mdb.muscles[0].alloc["S"].units = [0.1, 0.2]
+    p = tmp_path / "m.json"
+    win.prompts.add(str(p), answer)
+    win.act_save_as.trigger()
+    assert p.exists() == (answer == "Save as is")
+    assert win.mdb.muscles[0].alloc["S"].units == [0.1, 0.2]
+
+
+def test_save_zero_unit_warning_cancel(qtbot, tmp_path, win):
+    d = win.distribute(0)
+    edit_cell(qtbot, d.units_view, 0, d.fiber_types().index("S"), "0")
+    d.close()
+    p = tmp_path / "m.json"
+    win.prompts.add(str(p), "Rescale", "Cancel")
+    win.act_save_as.trigger()
+    assert not p.exists()
+    assert "PCSA 0" in win.prompts.asked[-1][2]
+
+
+def test_distribution_edit_unit_count(qtbot, win):
+    d = win.distribute(0)
+    col = d.fiber_types().index("F")
+    edit_cell(qtbot, d.totals_view, col, 1, "4")
+    a = win.mdb.muscles[0].alloc["F"]
+    assert a.n_units == 4 and len(a.units) == 4 and sum(a.units) == pytest.approx(0.5)
+    assert d.units.rowCount() == 4
+    edit_cell(qtbot, d.totals_view, col, 1, "2.5")
+    assert win.mdb.muscles[0].alloc["F"].n_units == 4
+    assert (col, "n_units") in d.totals.invalid
+    d.close()

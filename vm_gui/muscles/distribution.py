@@ -179,12 +179,13 @@ class ManualDistributionDialog(QDialog):
         self.plot.setLabel("left", "Unit PCSA (fraction of muscle)")
         self.plot.setLabel("bottom", "Motor unit, in recruitment order")
         self.plot.showGrid(y=True, alpha=0.25)
-        self.legend = self.plot.addLegend(offset=(10, 5))
+        self.legend = self.plot.addLegend(offset=(10, 2), colCount=4)
+        self.plot.getPlotItem().getAxis("left").enableAutoSIPrefix(False)
         self.thr_view = pg.ViewBox()
         self.plot.getPlotItem().showAxis("right")
         self.plot.getPlotItem().scene().addItem(self.thr_view)
         self.plot.getPlotItem().getAxis("right").linkToView(self.thr_view)
-        self.plot.getPlotItem().getAxis("right").setLabel("Recruitment threshold (activation)")
+        self.plot.getPlotItem().getAxis("right").setLabel("Threshold (activation)")
         self.thr_view.setXLink(self.plot.getPlotItem())
         self.plot.getPlotItem().vb.sigResized.connect(
             lambda: self.thr_view.setGeometry(self.plot.getPlotItem().vb.sceneBoundingRect()))
@@ -280,11 +281,10 @@ class ManualDistributionDialog(QDialog):
             col = PALETTE[j % len(PALETTE)]
             self.plot.addItem(pg.BarGraphItem(x=xs, height=ys, width=0.7, brush=pg.mkBrush(*col, 180),
                                               name=ft))
-            self.legend.addItem(pg.BarGraphItem(x=[0], height=[0], width=0.7, brush=pg.mkBrush(*col, 180)), ft)
         if thr is not None:
             sc = pg.ScatterPlotItem(x=np.arange(1, len(thr) + 1), y=thr, symbol="o", size=8,
                                     brush=pg.mkBrush(0, 0, 0), pen=pg.mkPen(None))
             self.thr_view.addItem(sc)
-            self.thr_view.setYRange(0, 1)
+            self.thr_view.setYRange(0, 1.05, padding=0)
             self.legend.addItem(sc, f"threshold ({RECRUITMENT[self.mdb.recruitment][0]})")
         self.plot.getPlotItem().getAxis("right").setStyle(showValues=thr is not None)

@@ -47,13 +47,16 @@ class _Signals(QObject):
 
 
 class _Job(QRunnable):
-    def __init__(self, gen, job, fn, signals):
+    def __init__(self, gen, job, fn, signals, newest):
         super().__init__()
-        self.gen, self.job, self.fn, self.signals = gen, job, fn, signals
+        self.gen, self.job, self.fn, self.signals, self.newest = gen, job, fn, signals, newest
         self.setAutoDelete(True)
 
     def run(self):
         t0 = time.perf_counter()
+        if self.newest() != self.gen:   # superseded before it started: skip the work
+            self.signals.done.emit(self.gen, {"skipped": True})
+            return
         try:
             res = self.fn(self.job)
         except Exception as e:  # reported in the panel, never raised into Qt
@@ -187,7 +190,8 @@ class PreviewPanel(QWidget):
             self._draw(gen, {"curves": [], "extra": [], "notes": ["select a named muscle to preview it"]})
             return
         self.status.setText("computing…")
-        self.pool.start(_Job(gen, job, self.compute_fn, self.signals))
+        self.pool.clear()               # queued jobs not yet started are stale now
+        self.pool.start(_Job(gen, job, self.compute_fn, self.signals, lambda: self.generation))
 
     def _on_done(self, gen: int, result):
         if self._closed:
