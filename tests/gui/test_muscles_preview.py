@@ -7,8 +7,6 @@ import sys
 import threading
 
 import numpy as np
-import pytest
-from PySide6.QtGui import QAction
 
 from vm_gui.common.prompts import ScriptedPrompts
 

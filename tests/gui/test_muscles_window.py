@@ -1,7 +1,6 @@
 """vm-muscles main window: opening, editing cells, refusals, undo, title."""
 from __future__ import annotations
 
-import math
 import shutil
 
 import pytest

@@ -16,7 +16,7 @@ from PySide6.QtWidgets import (QCheckBox, QComboBox, QHBoxLayout, QLabel, QPushB
                                QVBoxLayout, QWidget)
 from PySide6.QtCore import Qt
 
-from vm_core.muscles import MuscleDatabase, OUTPUTS, RECRUITMENT
+from vm_core.muscles import MuscleDatabase, RECRUITMENT
 from vm_gui.common.plotexport import EXPORT_FILTER, export_plot
 
 from . import preview_compute

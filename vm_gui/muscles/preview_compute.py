@@ -9,7 +9,7 @@ import re
 
 import numpy as np
 
-from vm_core.muscles import OUTPUTS, RECRUITMENT
+from vm_core.muscles import RECRUITMENT
 
 def _protocol_list():
     """(key, label, tooltip) of the core's protocols, in its order."""

@@ -1,0 +1,243 @@
+"""File actions of the muscle app: new, open (finding the fiber-type file and
+matching fiber-type names), select / reload the fiber-type database, the save
+checks and saving, close.  A mixin of :class:`~vm_gui.muscles.window.MusclesWindow`;
+every question goes through ``self.prompts``.
+"""
+from __future__ import annotations
+
+import os
+
+from PySide6.QtCore import QTimer
+
+import vm_core
+from vm_core import commands as C
+from vm_core import shipped
+from vm_core.errors import FiberTypeFileNotFound, MappingError, VMError
+from vm_core.muscles import MuscleDatabase
+from vm_gui.common.prompts import DB_FILTER
+
+SAVE_CHOICE_LABELS = {"rescale": "Rescale", "as-is": "Save as is", "cancel": "Cancel",
+                      "continue": "Continue"}
+
+
+class FileActions:
+    # ------------------------------------------------------------ files
+    def maybe_save(self) -> bool:
+        """Ask about unsaved changes; True when it is fine to go on."""
+        if not self.is_modified():
+            return True
+        ans = self.prompts.unsaved_changes(self.display_name())
+        if ans == "save":
+            return self.file_save()
+        return ans == "discard"
+
+    def set_database(self, mdb: MuscleDatabase):
+        self.mdb = mdb
+        self._after_db_replaced()
+        if mdb.load_report:
+            self.prompts.info("Opened with notes", "\n".join(mdb.load_report))
+
+    def file_new(self):
+        if not self.maybe_save():
+            return
+        human, feline, other = ("Shipped human fiber types", "Shipped feline fiber types",
+                                "Another fiber-type database file…")
+        ans = self.prompts.item("New muscle database", "Fiber-type database for the new muscles:",
+                                [human, feline, other], 0)
+        if ans is None:
+            return
+        if ans == other:
+            p = self.prompts.open_file("Choose a fiber-type database", DB_FILTER)
+            if not p:
+                return
+        else:
+            p = shipped.path(shipped.HUMAN if ans == human else shipped.FELINE)
+        try:
+            ftdb = vm_core.load(p)
+        except (VMError, OSError) as e:
+            self.prompts.error("Cannot open the fiber-type database", str(e))
+            return
+        if not isinstance(ftdb, vm_core.FiberTypeDatabase):
+            self.prompts.error("Not a fiber-type database", f"{p} is a muscle database")
+            return
+        mdb = MuscleDatabase(ftdb, [], fiber_type_path=str(ftdb.path or p))
+        self.set_database(mdb)
+        self.statusBar().showMessage("New muscle database; Edit → Add Muscle to start", 8000)
+
+    def file_open(self):
+        if not self.maybe_save():
+            return
+        p = self.prompts.open_file("Open muscle database", DB_FILTER)
+        if p:
+            self.open_path(p)
+
+    def open_path_checked(self, path):
+        if self.maybe_save():
+            self.open_path(path)
+
+    def load_muscle_file(self, path) -> MuscleDatabase | None:
+        """Load *path*, asking for its fiber-type file and a name mapping when
+        needed (SPEC 2.3).  None when cancelled or unreadable (reported)."""
+        try:
+            try:
+                mdb = vm_core.load(path)
+            except FiberTypeFileNotFound as e:
+                self.prompts.warning("Fiber-type database not found", str(e) + "\nPlease choose it.")
+                ft = self.prompts.open_file("Find the fiber-type database", DB_FILTER,
+                                            os.path.dirname(os.path.abspath(path)))
+                if not ft:
+                    return None
+                ftdb = vm_core.load(ft)
+                if not isinstance(ftdb, vm_core.FiberTypeDatabase):
+                    self.prompts.error("Not a fiber-type database", f"{ft} is not a fiber-type database")
+                    return None
+                mdb = vm_core.load(path, fiber_types=ftdb)
+            if not isinstance(mdb, MuscleDatabase):
+                self.prompts.error("Not a muscle database", f"{path} is a fiber-type database; open it in "
+                                                           "vm-fibertypes")
+                return None
+            # fiber types matched by name; ask for the ones the file lacks
+            ftdb = mdb.fiber_type_db
+            mapping = self.ask_mapping(mdb, ftdb)
+            if mapping is None:
+                return None
+            if mapping:
+                report = list(mdb.load_report)
+                mdb.change_fiber_type_db(ftdb, mapping, mdb.fiber_type_path)
+                mdb.load_report = report + [f"fiber type {a!r} now uses {b!r}" for a, b in mapping.items()]
+        except (VMError, OSError) as e:
+            self.prompts.error("Cannot open", str(e))
+            return None
+        return mdb
+
+    def open_path(self, path) -> bool:
+        mdb = self.load_muscle_file(path)
+        if mdb is None:
+            return False
+        self.recent.add(str(path))
+        self.set_database(mdb)
+        self.statusBar().showMessage(f"Opened {path}", 8000)
+        return True
+
+    def ask_mapping(self, mdb: MuscleDatabase, new_db) -> dict | None:
+        """Map each used fiber type that *new_db* lacks; {} when none is
+        missing, None when cancelled or impossible (reported)."""
+        try:
+            missing, available = mdb.mapping_needed(new_db)
+        except MappingError as e:
+            self.prompts.error("Fiber types cannot be matched", str(e))
+            return None
+        mapping = {}
+        free = list(available)
+        for n in missing:
+            ans = self.prompts.item("Match fiber types",
+                                    f"The new fiber-type database has no fiber type {n!r}. Use instead:", free)
+            if ans is None:
+                return None
+            mapping[n] = ans
+            free.remove(ans)
+        return mapping
+
+    def select_fiber_type_db(self, path=None):
+        p = path or self.prompts.open_file("Select fiber-type database", DB_FILTER)
+        if not p:
+            return False
+        try:
+            ftdb = vm_core.load(p)
+        except (VMError, OSError) as e:
+            self.prompts.error("Cannot open the fiber-type database", str(e))
+            return False
+        if not isinstance(ftdb, vm_core.FiberTypeDatabase):
+            self.prompts.error("Not a fiber-type database", f"{p} is a muscle database")
+            return False
+        mapping = self.ask_mapping(self.mdb, ftdb)
+        if mapping is None:
+            return False
+        ok = self.run(C.ChangeFiberTypeDatabase(self.mdb, ftdb, mapping, str(ftdb.path or p)))
+        if ok:
+            self._watch_fiber_type_file()
+        else:
+            self.prompts.error("Fiber-type database not changed", self.statusBar().currentMessage())
+        return ok
+
+    def reload_fiber_type_db(self):
+        p = self.mdb.fiber_type_db.path
+        if not p or not os.path.isfile(p):
+            self.prompts.warning("Reload", "The fiber-type database has no file to reload")
+            return False
+        return self.select_fiber_type_db(p)
+
+    def _fiber_type_file_changed(self, path):
+        # vm-fibertypes saved the database: follow it (undoable), keep watching
+        QTimer.singleShot(200, self._reload_after_external_change)
+
+    def _reload_after_external_change(self):
+        p = self.mdb.fiber_type_db.path
+        if p and os.path.isfile(p):
+            self.statusBar().showMessage(f"{p} changed on disk: reloading", 5000)
+            self.select_fiber_type_db(p)
+        self._watch_fiber_type_file()
+
+    def confirm_checks(self, indices=None, what="save") -> bool:
+        """Walk the save checks of SPEC 2.2, applying the user's choices
+        (rescales are undoable commands).  False when cancelled."""
+        answered = set()
+        while True:
+            issues = [i for i in self.mdb.save_issues(indices)
+                      if (i.kind, i.muscle, i.fiber_type, i.message) not in answered]
+            if not issues:
+                return True
+            iss = issues[0]
+            if iss.choices == ("cancel",):
+                self.prompts.error(f"Cannot {what}", iss.message)
+                return False
+            labels = [SAVE_CHOICE_LABELS[c] for c in iss.choices]
+            ans = self.prompts.choice(f"Check before {what}", iss.message, labels,
+                                      labels.index("Cancel") if "Rescale" not in labels else 0)
+            choice = {v: k for k, v in SAVE_CHOICE_LABELS.items()}.get(ans, "cancel")
+            if choice == "cancel":
+                return False
+            if choice == "rescale":
+                cmd = (C.RescaleFractions(self.mdb, iss.muscle) if iss.kind == "fractions"
+                       else C.RescaleUnits(self.mdb, iss.muscle, iss.fiber_type))
+                if not self.run(cmd):
+                    return False
+            else:
+                answered.add((iss.kind, iss.muscle, iss.fiber_type, iss.message))
+
+    def file_save(self) -> bool:
+        if not self.mdb.path or shipped.is_shipped(self.mdb.path):
+            return self.file_save_as()
+        return self.save_to(self.mdb.path)
+
+    def file_save_as(self) -> bool:
+        suggested = self.mdb.path or os.path.join(os.getcwd(), "muscles.json")
+        p = self.prompts.save_file("Save muscle database as", suggested=suggested)
+        if not p:
+            return False
+        return self.save_to(p)
+
+    def save_to(self, path) -> bool:
+        if not self.confirm_checks(what="save"):
+            self.statusBar().showMessage("Save cancelled", 5000)
+            return False
+        try:
+            self.mdb.save(path)
+        except (VMError, OSError) as e:
+            self.prompts.error("Cannot save", str(e))
+            return False
+        self.undo_stack.setClean()
+        self.recent.add(str(path))
+        self._update_title()
+        self._update_labels()
+        skipped = len(self.mdb.muscles) - len(self.mdb.saved_muscles())
+        note = f" ({skipped} unnamed row{'s' if skipped != 1 else ''} not saved)" if skipped else ""
+        self.statusBar().showMessage(f"Saved {path}{note}", 8000)
+        return True
+
+    def file_close(self):
+        if not self.maybe_save():
+            return False
+        self.set_database(shipped.open_untitled(shipped.SAMPLE_MUSCLES))
+        return True
+
