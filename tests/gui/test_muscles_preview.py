@@ -113,6 +113,7 @@ def test_menu_walk_triggers_every_action(qtbot):
     w.act_copy.trigger()           # so that Paste is enabled
     quit_action = None
     count = 0
+    opened = set()
     for top in w.menuBar().actions():
         for a in _actions(top.menu()):
             if a is w.act_quit:
@@ -124,9 +125,10 @@ def test_menu_walk_triggers_every_action(qtbot):
             a.trigger()
             count += 1
             for d in list(w._dialogs):
+                opened.add(type(d).__name__)
                 d.close()
     assert count >= 30
-    assert w.launcher.launched       # Fiber-type database parameters
+    assert opened == {"ManualDistributionDialog", "FiberTypeParamsDialog"}
     assert any(k == "info" for k, *_ in w.prompts.messages)
     quit_action.trigger()
     assert not w.isVisible()

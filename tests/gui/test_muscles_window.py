@@ -151,3 +151,27 @@ def test_help_texts(win):
     for word in ("Muscle name", "Lpath", "Ur", "geometric", "Natural Discrete (Brown &amp; Cheng)" if False
                  else "Natural Discrete", "Natural Continuous", "Intramuscular FES", "stimulus frequency"):
         assert word in texts
+
+
+def test_fiber_type_parameters_window(qtbot, win):
+    win.act_params.trigger()
+    (d,) = [x for x in win._dialogs if type(x).__name__ == "FiberTypeParamsDialog"]
+    assert "31.8" in d.values["specific_tension"].text() and "27.8" in d.values["cT"].text()
+    assert "shipped" in d.source.text()
+    qtbot.mouseClick(d.button, Qt.LeftButton)
+    assert win.launcher.launched[-1][-1] == win.mdb.fiber_type_db.path
+    d.close()
+
+
+def test_fiber_type_file_saved_elsewhere_is_followed(qtbot, tmp_path, win):
+    ftdb = vm_core.load(shipped.path(shipped.HUMAN))
+    p = tmp_path / "human.json"
+    ftdb.save(p)
+    win.select_fiber_type_db(str(p))
+    f0 = win.mdb.derived(0).f0
+    ftdb.general.specific_tension = 3 * ftdb.general.specific_tension
+    ftdb.save(p)                         # as vm-fibertypes would (atomic replace)
+    qtbot.waitUntil(lambda: win.mdb.derived(0).f0 == pytest.approx(3 * f0), timeout=20000)
+    assert cell(win, 0, "f0") == f"{3 * f0:.4g}"
+    win.act_undo.trigger()               # the reload is an undoable edit
+    assert win.mdb.derived(0).f0 == pytest.approx(f0)

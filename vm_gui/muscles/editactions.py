@@ -124,6 +124,14 @@ class EditActions:
         d.show()
         return d
 
+    def show_fiber_type_params(self):
+        from .params import FiberTypeParamsDialog
+        d = FiberTypeParamsDialog(self)
+        self._dialogs.append(d)
+        d.finished.connect(lambda _r, d=d: self._dialogs.remove(d) if d in self._dialogs else None)
+        d.show()
+        return d
+
     def fibertypes_command(self) -> list[str]:
         p = self.mdb.fiber_type_db.path or ""
         argv = [sys.executable, "-m", "vm_gui.fibertypes.app"]

@@ -202,9 +202,9 @@ class MusclesWindow(FileActions, EditActions, QMainWindow):
         self.act_ap_equal = self._action(ap, "&Equal", lambda: self.apportion("equal"), None,
                                          "Every unit of a fiber type gets P / N")
         m.addSeparator()
-        self.act_params = self._action(m, "&Fiber-Type Database Parameters…", self.open_fiber_types_app, None,
+        self.act_params = self._action(m, "&Fiber-Type Database Parameters…", self.show_fiber_type_params, None,
                                        "Specific tension and tendon properties live in the fiber-type "
-                                       "database: open it in vm-fibertypes")
+                                       "database: show them, open it in vm-fibertypes")
 
         mo = mb.addMenu("M&odel")
         rs = mo.addMenu("Set &Recruitment Strategy")
