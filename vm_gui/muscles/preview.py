@@ -138,7 +138,7 @@ class PreviewPanel(QWidget):
         self.extra.setLabel("left", "Outputs")
         self.extra.setLabel("bottom", "Time", units="s")
         self.extra.showGrid(x=True, y=True, alpha=0.25)
-        self.extra_legend = self.extra.addLegend(offset=(10, 5))
+        self.extra_legend = self.extra.addLegend(offset=(10, 2), colCount=4)
         self.extra.setXLink(self.plot)
         self.split = QSplitter(Qt.Vertical)
         self.split.addWidget(self.plot)
@@ -244,14 +244,24 @@ class PreviewPanel(QWidget):
         _label(self.extra, "left", "Outputs" if xl[1] == "s" else "Passive force", "" if xl[1] == "s" else "F0")
         muscles = list(dict.fromkeys(c["muscle"] for c in result["curves"]))
         strategies = list(dict.fromkeys(c["strategy"] for c in result["curves"]))
+
+        def colour(c):
+            # one muscle: a colour per strategy; several: a colour per muscle, a dash per strategy
+            k = strategies.index(c["strategy"]) if len(muscles) == 1 else muscles.index(c["muscle"])
+            return PALETTE[k % len(PALETTE)]
+
+        def dash(c):
+            return Qt.SolidLine if len(muscles) == 1 else DASHES[strategies.index(c["strategy"]) % len(DASHES)]
+
         for c in result["curves"]:
-            col = PALETTE[muscles.index(c["muscle"]) % len(PALETTE)]
-            dash = DASHES[strategies.index(c["strategy"]) % len(DASHES)]
-            pen = pg.mkPen(color=col, width=2, style=dash)
-            self.plot.plot(c["x"], c["y"], pen=pen, name=c["label"])
-        for k, c in enumerate(result.get("extra", [])):
-            col = PALETTE[(k + 3) % len(PALETTE)]
-            self.extra.plot(c["x"], c["y"], pen=pg.mkPen(color=col, width=1.5), name=c["label"])
+            self.plot.plot(c["x"], c["y"], pen=pg.mkPen(color=colour(c), width=2, style=dash(c)), name=c["label"])
+        kinds = list(dict.fromkeys(c.get("output", c["label"]) for c in result.get("extra", [])))
+        for c in result.get("extra", []):
+            kind = c.get("output", c["label"])
+            style = DASHES[kinds.index(kind) % len(DASHES)]
+            first = c is next(x for x in result["extra"] if x.get("output", x["label"]) == kind)
+            self.extra.plot(c["x"], c["y"], pen=pg.mkPen(color=colour(c), width=1.5, style=style),
+                            name=kind if first else None)
         self.extra.setVisible(bool(result.get("extra")))
         notes = result.get("notes", [])
         secs = result.get("seconds")

@@ -87,12 +87,14 @@ def compute(job: dict) -> dict:
                 curves.append({"muscle": name, "strategy": strat, "label": label, "x": np.asarray(res.x),
                                "y": np.asarray(res.y)})
                 if res.passive is not None:
-                    extra.append({"muscle": name, "strategy": strat, "label": f"{label}: passive (F0)",
+                    extra.append({"muscle": name, "strategy": strat, "output": "passive (F0)",
+                                  "label": f"{label}: passive (F0)",
                                   "x": np.asarray(res.x), "y": np.asarray(res.passive)})
                 continue
             curves.append({"muscle": name, "strategy": strat, "label": label, "x": np.asarray(res.time),
                            "y": np.asarray(res.force)})
             for out in job["outputs"]:
-                extra.append({"muscle": name, "strategy": strat, "label": f"{label}: {OUTPUT_LABELS[out]}",
+                extra.append({"muscle": name, "strategy": strat, "output": OUTPUT_LABELS[out],
+                              "label": f"{label}: {OUTPUT_LABELS[out]}",
                               "x": np.asarray(res.time), "y": np.asarray(getattr(res, out))})
     return {"curves": curves, "extra": extra, "notes": notes, "xlabel": xlabel, "ylabel": ylabel}
