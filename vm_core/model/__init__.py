@@ -1,45 +1,23 @@
-"""The simulator: runnable muscle models, exported model files, batch runs.
+"""The simulator: numeric model description, compiled kernels, model objects.
 
->>> import vm_core                                            # doctest: +SKIP
->>> model = vm_core.build_model(mdb, "Brachialis", recruitment="natural-continuous")
->>> result = model.simulate(t, length_m, activation)          # result.force in N
+Public entry points (re-exported by :mod:`vm_core`)::
+
+    build_model(muscle_db, name, recruitment=None, outputs=None,
+                initial="equilibrium", mode="fast") -> Model
+    load_model(path, muscle=None) -> Model
+    export_models(muscle_db, names, path, recruitment=None, outputs=None)
+    rebuild_model_file(path, muscle_db, recruitment=None, out=None) -> list[str]
 """
-from __future__ import annotations
-
+from .spec import (ModelSpec, ModelError, STRATEGIES, OUTPUTS, STRATEGY_LABELS,
+                   from_database, normalize_strategy)
 from .model import Model, SimResult
-from .spec import STRATEGIES, ModelError, ModelSpec, from_database, normalize_strategy
-from .export import MODEL_FORMAT, export_models, load_model, model_names, read_model_file, rebuild_models
+
+__all__ = ["ModelSpec", "ModelError", "STRATEGIES", "OUTPUTS", "STRATEGY_LABELS",
+           "from_database", "normalize_strategy", "Model", "SimResult", "build_model"]
 
 
-def build_model(muscle_db, name: str, recruitment: str | None = None, outputs=None,
-                initial: str = "equilibrium", mode: str = "fast") -> Model:
-    """Build a runnable model of muscle *name* of *muscle_db*.
-
-    Runs the build-time checks of SPEC 1.4 and 2.2 (a refusal raises
-    :class:`ModelError` naming the fiber type or muscle, the field and the
-    rule); their warnings (units with PCSA 0) are in ``model.spec.warnings``.
-
-    Parameters
-    ----------
-    muscle_db : MuscleDatabase
-    name : str
-        Muscle name.
-    recruitment : str, optional
-        'natural-discrete-bc', 'natural-discrete', 'natural-continuous' or
-        'intramuscular-fes'; default the database's stored strategy.
-    outputs : list of str, optional
-        Additional outputs; default the database's.
-    initial : {"equilibrium", "closed-form"}
-        Initial fascicle length: the exact passive equilibrium, or the
-        original's closed-form guess.
-    mode : {"fast", "reference"}
-        Compiled fixed-step integration, or scipy's Radau with an analytic
-        Jacobian at tight tolerances.
-    """
+def build_model(muscle_db, name, recruitment=None, outputs=None, initial="equilibrium",
+                mode="fast", **kw) -> Model:
+    """Build a runnable model of muscle ``name`` (build-time checks of SPEC 1.4, 2.2)."""
     spec = from_database(muscle_db, name, recruitment=recruitment, outputs=outputs)
-    return Model(spec, initial=initial, mode=mode)
-
-
-__all__ = ["Model", "SimResult", "ModelSpec", "ModelError", "STRATEGIES", "build_model", "from_database",
-           "normalize_strategy", "export_models", "load_model", "model_names", "read_model_file",
-           "rebuild_models", "MODEL_FORMAT"]
+    return Model(spec, initial=initial, mode=mode, **kw)

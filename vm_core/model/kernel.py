@@ -600,19 +600,51 @@ def init_state(G, TP, UT, lmt, exact):
 # =============================================================================
 # Fast mode
 # =============================================================================
+@njit(cache=True, inline='always')
+def cascade(fint, feff, g0, sl, T, tau):
+    """Exact solution over tau of f_int' = (g - f_int)/T, f_eff' = (f_int - f_eff)/T
+    with the target g = g0 + sl t linear in time and T constant."""
+    sT = sl * T
+    d1 = fint - (g0 - sT)
+    d2 = feff - (g0 - 2.0 * sT)
+    x = tau / T
+    a = math.exp(-x)
+    g1 = g0 + sl * tau
+    return d1 * a + g1 - sT, (d2 + d1 * x) * a + g1 - 2.0 * sT
+
+
 @njit(cache=True)
-def units_advance(h, L, V, U, fst, y, G, TP, UT, UP, UTHR):
-    """Advance Y, Ueff and every unit's filters over h with (L, V) and inputs
-    frozen and their time constants frozen at the start (exact solutions)."""
+def unit_tf(tp, strat, fint, feff, fenv, Lc, af, uon):
+    if fint - feff >= 0.0:
+        Tf = tp[T_TF1] * Lc * Lc + tp[T_TF2] * fenv
+    else:
+        if strat == S_FES:
+            Tf = (tp[T_TF3] + tp[T_TF4] * uon) / Lc
+        else:
+            Tf = (tp[T_TF3] + tp[T_TF4] * af) / Lc
+    if Tf < TF_MIN:
+        Tf = TF_MIN
+    return Tf
+
+
+@njit(cache=True)
+def units_advance(h, L, V, ua, ub, fst, y, G, TP, UT, UP, UTHR):
+    """Advance Y, Ueff and every unit's filters over h with (L, V) frozen,
+    the activation going linearly from ua to ub (recruitment thresholds are
+    located exactly), and the time constants frozen (exact solutions)."""
     strat = int(G[G_STRAT])
     nt = TP.shape[0]
     nu = UT.shape[0]
     base = 3 + nt
     Lc, dLc = clampL(L)
+    um = 0.5 * (ua + ub)
+    su = (ub - ua) / h
     if strat == S_NC:
         Ueff = y[2]
-        TU = 0.03 if U >= Ueff else 0.15
-        y[2] = U + (Ueff - U) * math.exp(-h / TU)
+        TU = 0.03 if um >= Ueff else 0.15
+        sT = su * TU
+        d = Ueff - (ua - sT)
+        y[2] = d * math.exp(-h / TU) + ub - sT
     for j in range(nu):
         i = UT[j]
         tp = TP[i]
@@ -624,36 +656,68 @@ def units_advance(h, L, V, U, fst, y, G, TP, UT, UP, UTHR):
         hs = tp[T_HASSAG] > 0.5
         Su = S if hs else 1.0
         Yu = y[3 + i] if tp[T_HASYIELD] > 0.5 else 1.0
-        if strat == S_FES:
-            fenv = fst / tp[T_F05]
-            if fenv < 0.0:
-                fenv = 0.0
-            target = U
-            fa = fenv
-        else:
-            fenv = envelope(tp, UTHR[j], U)
-            target = fenv
-            fa = feff
         if strat == S_BC:
             Lx = Leff if Leff > LCLAMP_LO else LCLAMP_LO
         else:
             Lx = Lc
-        af, om, a1, a2, a3, a4 = activation_af(tp, fa, Su, Yu, Lx, 0.0)
-        if fint - feff >= 0.0:
-            Tf = tp[T_TF1] * Lc * Lc + tp[T_TF2] * fenv
+        if strat == S_FES:
+            fenv = fst / tp[T_F05]
+            if fenv < 0.0:
+                fenv = 0.0
+            af, om, a1, a2, a3, a4 = activation_af(tp, fenv, Su, Yu, Lx, 0.0)
+            Tf = unit_tf(tp, strat, fint, feff, fenv, Lc, af, 1.0 if um > 0.0 else 0.0)
+            fi, fe = cascade(fint, feff, ua, su, Tf, h)
         else:
-            if strat == S_FES:
-                Tf = (tp[T_TF3] + tp[T_TF4] * (1.0 if U > 0.0 else 0.0)) / Lc
+            af, om, a1, a2, a3, a4 = activation_af(tp, feff, Su, Yu, Lx, 0.0)
+            thr = UTHR[j]
+            if thr >= 1.0:
+                fenv = 0.0
+                Tf = unit_tf(tp, strat, fint, feff, 0.0, Lc, af, 0.0)
+                fi, fe = cascade(fint, feff, 0.0, 0.0, Tf, h)
             else:
-                Tf = (tp[T_TF3] + tp[T_TF4] * af) / Lc
-        if Tf < TF_MIN:
-            Tf = TF_MIN
-        x = h / Tf
-        a = math.exp(-x)
-        e1 = fint - target
-        e2 = feff - target
-        y[k] = target + e1 * a
-        y[k + 1] = target + (e2 + e1 * x) * a
+                kk = (tp[T_FMAX] - tp[T_FMIN]) / (1.0 - thr)
+                aon = ua >= thr
+                bon = ub >= thr
+                if aon == bon:
+                    if aon:
+                        g0 = tp[T_FMIN] + kk * (ua - thr)
+                        sl = kk * su
+                        fenv = g0 + 0.5 * sl * h
+                    else:
+                        g0 = 0.0
+                        sl = 0.0
+                        fenv = 0.0
+                    Tf = unit_tf(tp, strat, fint, feff, fenv, Lc, af, 0.0)
+                    fi, fe = cascade(fint, feff, g0, sl, Tf, h)
+                else:
+                    ts = (thr - ua) / (ub - ua) * h
+                    if ts < 0.0:
+                        ts = 0.0
+                    if ts > h:
+                        ts = h
+                    fi = fint
+                    fe = feff
+                    sl = kk * su
+                    # piece 1 [0, ts], piece 2 [ts, h]
+                    if aon:
+                        g0 = tp[T_FMIN] + kk * (ua - thr)
+                        fenv = g0 + 0.5 * sl * ts
+                        Tf = unit_tf(tp, strat, fi, fe, fenv, Lc, af, 0.0)
+                        fi, fe = cascade(fi, fe, g0, sl, Tf, ts)
+                        af2, om, a1, a2, a3, a4 = activation_af(tp, fe, Su, Yu, Lx, 0.0)
+                        Tf = unit_tf(tp, strat, fi, fe, 0.0, Lc, af2, 0.0)
+                        fi, fe = cascade(fi, fe, 0.0, 0.0, Tf, h - ts)
+                    else:
+                        Tf = unit_tf(tp, strat, fi, fe, 0.0, Lc, af, 0.0)
+                        fi, fe = cascade(fi, fe, 0.0, 0.0, Tf, ts)
+                        af2, om, a1, a2, a3, a4 = activation_af(tp, fe, Su, Yu, Lx, 0.0)
+                        g0 = tp[T_FMIN]
+                        fenv = g0 + 0.5 * sl * (h - ts)
+                        Tf = unit_tf(tp, strat, fi, fe, fenv, Lc, af2, 0.0)
+                        fi, fe = cascade(fi, fe, g0, sl, Tf, h - ts)
+                    fenv = envelope(tp, thr, um)
+        y[k] = fi
+        y[k + 1] = fe
         if hs:
             if strat == S_FES:
                 on = fenv > 0.1
@@ -825,6 +889,7 @@ def lv_stage(h, gam, L0s, V0s, kL, kV, t_lmt, Lg, Vg, Lref, G, TP, A, dA, C, dC,
 
 
 GAMMA = 1.0 - 1.0 / math.sqrt(2.0)
+NLV = 1
 
 
 @njit(cache=True)
@@ -834,9 +899,9 @@ def fast_step(h, lmt0, lmt1, u0, u1, f0, f1, y, G, TP, UT, UP, UTHR, A, dA, C, d
     strat = int(G[G_STRAT])
     fes = strat == S_FES
     # half step of the unit filters, (L, V) frozen at the start
-    um = clip01(u0 + 0.25 * (u1 - u0))
+    uh = 0.5 * (u0 + u1)
     fm = f0 + 0.25 * (f1 - f0)
-    units_advance(0.5 * h, y[0], y[1], um, fm, y, G, TP, UT, UP, UTHR)
+    units_advance(0.5 * h, y[0], y[1], u0, uh, fm, y, G, TP, UT, UP, UTHR)
     # (L, V) by SDIRK2 with the unit aggregates frozen
     Lref = y[0]
     if fes:
@@ -846,18 +911,21 @@ def fast_step(h, lmt0, lmt1, u0, u1, f0, f1, y, G, TP, UT, UP, UTHR, A, dA, C, d
     Ln = y[0]
     Vn = y[1]
     g = GAMMA
-    lmt_a = lmt0 + g * (lmt1 - lmt0)
-    # explicit-ish predictor: start Newton from the current values
-    L1, V1, a1 = lv_stage(h, g, Ln, Vn, 0.0, 0.0, lmt_a, Ln, Vn, Lref, G, TP, A, dA, C, dC, fes)
-    kL = h * (1.0 - g) * V1
-    kV = h * (1.0 - g) * a1
-    L2, V2, a2 = lv_stage(h, g, Ln, Vn, kL, kV, lmt1, L1, V1, Lref, G, TP, A, dA, C, dC, fes)
+    hh = h / NLV
+    for sub in range(NLV):
+        la = lmt0 + (lmt1 - lmt0) * (sub + g) / NLV
+        lb = lmt0 + (lmt1 - lmt0) * (sub + 1.0) / NLV
+        L1, V1, a1 = lv_stage(hh, g, Ln, Vn, 0.0, 0.0, la, Ln, Vn, Lref, G, TP, A, dA, C, dC, fes)
+        kL = hh * (1.0 - g) * V1
+        kV = hh * (1.0 - g) * a1
+        L2, V2, a2 = lv_stage(hh, g, Ln, Vn, kL, kV, lb, L1, V1, Lref, G, TP, A, dA, C, dC, fes)
+        Ln = L2
+        Vn = V2
     y[0] = L2
     y[1] = V2
     # second half step of the unit filters, (L, V) at the end
-    um = clip01(u0 + 0.75 * (u1 - u0))
     fm = f0 + 0.75 * (f1 - f0)
-    units_advance(0.5 * h, y[0], y[1], um, fm, y, G, TP, UT, UP, UTHR)
+    units_advance(0.5 * h, y[0], y[1], uh, u1, fm, y, G, TP, UT, UP, UTHR)
 
 
 @njit(cache=True)

@@ -10,7 +10,7 @@ from . import kernel as K
 from .spec import ModelError, ModelSpec
 
 L_RANGE = (0.5, 1.8)
-DEFAULT_HMAX = 0.5e-3
+DEFAULT_HMAX = 0.25e-3
 
 
 @dataclass
@@ -90,7 +90,7 @@ class Model:
     """
 
     def __init__(self, spec: ModelSpec, initial="equilibrium", mode="fast",
-                 hmax=DEFAULT_HMAX, rtol=1e-9, atol=1e-11):
+                 hmax=DEFAULT_HMAX, rtol=1e-9, atol=1e-11, method="BDF"):
         if initial not in ("equilibrium", "closed-form"):
             raise ModelError("initial must be 'equilibrium' or 'closed-form'")
         if mode not in ("fast", "reference"):
@@ -101,6 +101,7 @@ class Model:
         self.hmax = float(hmax)
         self.rtol = rtol
         self.atol = atol
+        self.method = method
         self.G, self.TP, self.UT, self.UP, self.UTHR = spec.arrays()
         self._A = np.zeros(self.TP.shape[0])
         self._dA = np.zeros(self.TP.shape[0])
@@ -125,7 +126,7 @@ class Model:
 
     def copy(self, **kw):
         args = dict(initial=self.initial, mode=self.mode, hmax=self.hmax, rtol=self.rtol,
-                    atol=self.atol)
+                    atol=self.atol, method=self.method)
         args.update(kw)
         m = Model(self.spec, **args)
         if self._y is not None:
@@ -261,7 +262,7 @@ class Model:
         def jac(t, y):
             return K.ref_jac(t, y, time, lmt, u, freq, G, TP, UT, UP, UTHR)
         dtmin = float(np.min(np.diff(time)))
-        sol = solve_ivp(fun, (time[0], time[-1]), y0, method="Radau", jac=jac,
+        sol = solve_ivp(fun, (time[0], time[-1]), y0, method=self.method, jac=jac,
                         t_eval=time, rtol=self.rtol, atol=self.atol,
                         max_step=min(1e-3, dtmin), first_step=min(1e-6, dtmin))
         if sol.status != 0 or sol.y.shape[1] != n:
