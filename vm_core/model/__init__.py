@@ -1,23 +1,49 @@
-"""The simulator: numeric model description, compiled kernels, model objects.
+"""The simulator: runnable muscle models, exported model files, batch runs.
 
-Public entry points (re-exported by :mod:`vm_core`)::
-
-    build_model(muscle_db, name, recruitment=None, outputs=None,
-                initial="equilibrium", mode="fast") -> Model
-    load_model(path, muscle=None) -> Model
-    export_models(muscle_db, names, path, recruitment=None, outputs=None)
-    rebuild_model_file(path, muscle_db, recruitment=None, out=None) -> list[str]
+>>> import vm_core                                            # doctest: +SKIP
+>>> model = vm_core.build_model(mdb, "Brachialis", recruitment="natural-continuous")
+>>> result = model.simulate(t, length_m, activation)          # result.force in N
 """
-from .spec import (ModelSpec, ModelError, STRATEGIES, OUTPUTS, STRATEGY_LABELS,
-                   from_database, normalize_strategy)
+from __future__ import annotations
+
 from .model import Model, SimResult
+from .spec import STRATEGIES, ModelError, ModelSpec, from_database, normalize_strategy
+from .export import MODEL_FORMAT, export_models, load_model, model_names, read_model_file, rebuild_models
 
-__all__ = ["ModelSpec", "ModelError", "STRATEGIES", "OUTPUTS", "STRATEGY_LABELS",
-           "from_database", "normalize_strategy", "Model", "SimResult", "build_model"]
 
+def build_model(muscle_db, name: str, recruitment: str | None = None, outputs=None,
+                initial: str = "equilibrium", mode: str = "fast", **options) -> Model:
+    """Build a runnable model of muscle *name* of *muscle_db*.
 
-def build_model(muscle_db, name, recruitment=None, outputs=None, initial="equilibrium",
-                mode="fast", **kw) -> Model:
-    """Build a runnable model of muscle ``name`` (build-time checks of SPEC 1.4, 2.2)."""
+    Runs the build-time checks of SPEC 1.4 and 2.2 (a refusal raises
+    :class:`ModelError` naming the fiber type or muscle, the field and the
+    rule); their warnings (units with PCSA 0) are in ``model.spec.warnings``.
+
+    Parameters
+    ----------
+    muscle_db : MuscleDatabase
+    name : str
+        Muscle name.
+    recruitment : str, optional
+        'natural-discrete-bc', 'natural-discrete', 'natural-continuous' or
+        'intramuscular-fes'; default the database's stored strategy.
+    outputs : list of str, optional
+        Additional outputs; default the database's.
+    initial : {"equilibrium", "closed-form"}
+        Initial fascicle length: the exact passive equilibrium, or the
+        original's closed-form guess.
+    mode : {"fast", "reference"}
+        Compiled fixed-step integration, or scipy's Radau with an analytic
+        Jacobian at tight tolerances (scipy BDF by default: Radau can stall
+        at the exact resting equilibrium, SPEC 5).
+    options
+        Passed to :class:`Model`: ``hmax`` (fast-mode internal step, s;
+        default 0.25 ms), ``rtol``, ``atol``, ``method`` (reference mode).
+    """
     spec = from_database(muscle_db, name, recruitment=recruitment, outputs=outputs)
-    return Model(spec, initial=initial, mode=mode, **kw)
+    return Model(spec, initial=initial, mode=mode, **options)
+
+
+__all__ = ["Model", "SimResult", "ModelSpec", "ModelError", "STRATEGIES", "build_model", "from_database",
+           "normalize_strategy", "export_models", "load_model", "model_names", "read_model_file",
+           "rebuild_models", "MODEL_FORMAT"]
