@@ -141,3 +141,17 @@ def test_distribution_thresholds_of_natural_strategy(qtbot):
     assert thr == pytest.approx(spec.unit_threshold)
     assert [u for _f, u in order] == pytest.approx(spec.unit_pcsa)
     d.close()
+
+
+def test_distribution_thresholds_of_continuous_and_fes(qtbot):
+    w = make_window(qtbot)
+    i = w.mdb.index("Soleus")
+    w.strategy_actions["natural-continuous"].trigger()
+    d = w.distribute(i)
+    order, thr = d.bars()
+    lumped = vm_core.model.from_database(w.mdb, "Soleus", recruitment="natural-continuous")
+    assert sorted(set(thr)) == pytest.approx(sorted(lumped.unit_threshold))
+    assert [f for f, _u in order][:10] == ["SS"] * 10 and thr[0] == pytest.approx(0.001)
+    w.strategy_actions["intramuscular-fes"].trigger()
+    assert d.bars()[1] is None
+    d.close()

@@ -251,23 +251,29 @@ class ManualDistributionDialog(QDialog):
 
     def bars(self):
         """(fiber type, unit PCSA) of every unit in recruitment order, and the
-        thresholds of the natural strategies (None when not available)."""
+        recruitment thresholds of the database's natural strategy: one per unit
+        (Natural Discrete) or one per fiber type (Natural Continuous); None
+        for Intramuscular FES or a muscle that cannot become a model yet.
+        The order and the thresholds come from the core's model builder."""
+        from vm_core.model import from_database
         m = self.muscle
-        order = [(ft, u) for ft in self.fiber_types() for u in m.allocation(ft).units
-                 if m.allocation(ft).fraction > 0]
-        thresholds = None
         strat = self.mdb.recruitment
-        if strat in ("natural-discrete-bc", "natural-discrete") and m.name:
-            try:
-                from vm_core.model.spec import from_database
-                spec = from_database(self.mdb, m.name, recruitment=strat)
-                thresholds = list(spec.unit_threshold)
-                if len(thresholds) != len(order):
-                    thresholds = None
-            except Exception as e:  # a muscle that cannot become a model yet
-                thresholds = None
-                self.note.setText(f"Thresholds not shown: {e}")
-        return order, thresholds
+        try:
+            spec = from_database(self.mdb, m.name, recruitment="natural-discrete")
+            names = [t["name"] for t in spec.types]
+            order = [(names[t], p) for t, p in zip(spec.unit_type, spec.unit_pcsa)]
+        except Exception as e:  # unnamed or invalid muscle: show the units as listed
+            self.note.setText(f"Thresholds not shown: {e}")
+            order = [(ft, u) for ft in self.fiber_types() for u in m.allocation(ft).units]
+            return order, None
+        self.note.setText("")
+        if strat in ("natural-discrete-bc", "natural-discrete"):
+            return order, list(spec.unit_threshold)
+        if strat == "natural-continuous":
+            lumped = from_database(self.mdb, m.name, recruitment=strat)
+            by_type = dict(zip([t["name"] for t in lumped.types], lumped.unit_threshold))
+            return order, [by_type[ft] for ft, _u in order]
+        return order, None
 
     def _draw(self):
         self.plot.clear()
@@ -286,5 +292,6 @@ class ManualDistributionDialog(QDialog):
                                     brush=pg.mkBrush(0, 0, 0), pen=pg.mkPen(None))
             self.thr_view.addItem(sc)
             self.thr_view.setYRange(0, 1.05, padding=0)
-            self.legend.addItem(sc, f"threshold ({RECRUITMENT[self.mdb.recruitment][0]})")
+            what = "type threshold" if self.mdb.recruitment == "natural-continuous" else "threshold"
+            self.legend.addItem(sc, f"{what} ({RECRUITMENT[self.mdb.recruitment][0]})")
         self.plot.getPlotItem().getAxis("right").setStyle(showValues=thr is not None)

@@ -10,13 +10,28 @@ import os
 MODEL_FILTER = "Virtual Muscle model (*.json);;All files (*)"
 
 
-def _core_function(window, name):
-    try:
-        import vm_core
-        return getattr(vm_core, name)
-    except (ImportError, AttributeError) as e:
-        window.prompts.error("Model building not available", f"the simulator is not installed ({e})")
-        return None
+def _find(*names):
+    """The first of the core's model-file functions *names* that exists
+    (``vm_core.model`` or its ``export`` module), else None."""
+    import importlib
+    for modname in ("vm_core.model", "vm_core.model.export"):
+        try:
+            mod = importlib.import_module(modname)
+        except ImportError:
+            continue
+        for n in names:
+            f = getattr(mod, n, None)
+            if f is not None:
+                return f
+    return None
+
+
+def _core_function(window, *names):
+    f = _find(*names)
+    if f is None:
+        window.prompts.error("Model files not available",
+                             f"the simulator offers none of {', '.join(names)} (vm_core.model)")
+    return f
 
 
 def export_model(window) -> str | None:
@@ -65,15 +80,13 @@ def rebuild_model(window):
     path = window.prompts.open_file("Rebuild existing model", MODEL_FILTER)
     if not path:
         return None
-    fn = _core_function(window, "rebuild_models")
+    fn = _core_function(window, "rebuild_models", "rebuild_model_file")
     if fn is None:
         return None
     mdb = window.mdb
-    in_file = None
     try:
-        import vm_core
-        in_file = _model_names(vm_core, path)
-    except Exception:
+        in_file = _model_names(path)
+    except Exception:  # an unreadable file: the core's rebuild reports it below
         in_file = None
     if in_file is not None:
         idx = [mdb.index(n) for n in in_file if n in mdb]
@@ -88,11 +101,8 @@ def rebuild_model(window):
     return report
 
 
-def _model_names(vm_core, path):
-    f = getattr(vm_core, "model_names", None)
-    if f is None:
-        from vm_core import model as _m
-        f = getattr(_m, "model_names", None)
+def _model_names(path):
+    f = _find("model_names")
     return None if f is None else list(f(path))
 
 
@@ -109,4 +119,6 @@ def _report_text(path, report) -> str:
         kept = getattr(report, "kept", None) or getattr(report, "unchanged", None) or []
         return "\n".join([f"{path}:", "Rebuilt: " + (", ".join(rebuilt) or "none")]
                          + (["Left as they were: " + ", ".join(kept)] if kept else []))
+    if isinstance(report, (list, tuple)):
+        return f"{path}:\nRebuilt: " + (", ".join(map(str, report)) or "none")
     return f"{path}: {report}"
