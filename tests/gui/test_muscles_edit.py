@@ -375,3 +375,22 @@ def test_distribution_edit_unit_count(qtbot, win):
     assert win.mdb.muscles[0].alloc["F"].n_units == 4
     assert (col, "n_units") in d.totals.invalid
     d.close()
+
+
+def test_open_recent_missing_file_is_forgotten(tmp_path, win):
+    gone = str(tmp_path / "gone.json")
+    win.recent.add(gone)
+    win._fill_recent()
+    [a for a in win.recent_menu.actions() if a.text() == gone][0].trigger()
+    assert gone not in win.recent.paths()
+    assert win.prompts.messages[-1][0] == "warning"
+
+
+def test_open_asks_about_unsaved_changes(qtbot, reference_dir, win):
+    edit_cell(qtbot, win.table, 0, column(win, "Ur"), "0.6")
+    win.prompts.add(None)
+    win.act_open.trigger()
+    assert win.mdb.muscles[0].Ur == 0.6 and win.prompts.asked[-1][0] == "unsaved_changes"
+    win.prompts.add("discard", str(reference_dir / "sample_muscles_original_layout.mat"))
+    win.act_open.trigger()
+    assert win.model.rowCount() == 5 and not win.isWindowModified()

@@ -72,8 +72,14 @@ class FileActions:
             self.open_path(p)
 
     def open_path_checked(self, path):
+        """Open Recent: ask about unsaved changes; forget a file that is gone."""
+        if not os.path.exists(path):
+            self.recent.remove(path)
+            self.prompts.warning("Open Recent", f"{path} no longer exists; removed from the recent files")
+            return False
         if self.maybe_save():
-            self.open_path(path)
+            return self.open_path(path)
+        return False
 
     def load_muscle_file(self, path) -> MuscleDatabase | None:
         """Load *path*, asking for its fiber-type file and a name mapping when
