@@ -242,6 +242,9 @@ def test_copy_paste_and_cut(win):
     win.select_rows([0])
     win.act_copy.trigger()
     assert "Brachialis" in win.clip_label.text()
+    from PySide6.QtGui import QGuiApplication
+    text = QGuiApplication.clipboard().text().splitlines()
+    assert text[0].startswith("Muscle name\tMass (g)") and text[1].split("\t")[:2] == ["Brachialis", "140"]
     win.select_rows([6])
     win.act_paste.trigger()
     assert win.mdb.names()[7] == "Brachialis (2)"

@@ -7,6 +7,8 @@ from __future__ import annotations
 import os
 import sys
 
+from PySide6.QtCore import Qt
+
 from vm_core import commands as C
 from vm_gui.common.prompts import DB_FILTER
 
@@ -26,6 +28,12 @@ class EditActions:
             self.statusBar().showMessage("Select the muscles to copy", 5000)
             return
         self.set_clipboard([self.mdb.muscles[r] for r in rows], self.display_name())
+        # the rows as tab-separated text too, for spreadsheets
+        from PySide6.QtGui import QGuiApplication
+        heads = [self.model.headerData(c, Qt.Horizontal).replace("\n", " ") for c in range(self.model.columnCount())]
+        lines = ["\t".join(heads)] + ["\t".join(self.model.text(r, self.model.column_key(c))
+                                                for c in range(self.model.columnCount())) for r in rows]
+        QGuiApplication.clipboard().setText("\n".join(lines) + "\n")
         self.statusBar().showMessage(f"Copied {len(rows)} muscle(s)", 5000)
 
     def cut_muscles(self):

@@ -25,7 +25,7 @@ PALETTE = [(31, 119, 180), (214, 39, 40), (44, 160, 44), (148, 103, 189), (255, 
            (23, 190, 207), (140, 86, 75), (227, 119, 194)]
 DASHES = [Qt.SolidLine, Qt.DashLine, Qt.DotLine, Qt.DashDotLine]
 MAX_MUSCLES = 6
-DEBOUNCE_MS = 30
+DEBOUNCE_MS = 10
 
 
 SI_UNITS = ("N", "s", "m")
@@ -210,8 +210,8 @@ class PreviewPanel(QWidget):
         while self.busy():
             if time.monotonic() > end:
                 return False
-            self.pool.waitForDone(10)
-            QCoreApplication.processEvents(QEventLoop.AllEvents, 20)
+            self.pool.waitForDone(2)
+            QCoreApplication.processEvents(QEventLoop.AllEvents, 5)
         return True
 
     def shutdown(self):
