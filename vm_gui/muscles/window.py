@@ -244,6 +244,19 @@ class MusclesWindow(FileActions, EditActions, QMainWindow):
         self.act_about = self._action(h, "&About", self.help_about)
         for menu in (f, e, m, mo, h):
             menu.setToolTipsVisible(True)
+        for a, short in ((self.act_add, "Add"), (self.act_delete, "Delete"), (self.act_copy, "Copy"),
+                         (self.act_paste, "Paste"), (self.act_distribute, "Distribute units…"),
+                         (self.act_export, "Export model…"), (self.act_open, "Open…")):
+            a.setIconText(short)
+        tb = self.addToolBar("Main")
+        tb.setObjectName("main-toolbar")
+        tb.setMovable(False)
+        for a in (self.act_open, self.act_save, None, self.act_undo, self.act_redo, None, self.act_add,
+                  self.act_delete, self.act_copy, self.act_paste, None, self.act_distribute, self.act_export):
+            if a is None:
+                tb.addSeparator()
+            else:
+                tb.addAction(a)
 
     def _fill_recent(self):
         self.recent_menu.clear()
