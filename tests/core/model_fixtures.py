@@ -98,3 +98,56 @@ def read_trace(muscle, strategy, protocol):
 
 def trace_files():
     return sorted(TRACES.glob("*.csv"))
+
+
+# ---------------------------------------------------------------------------
+# cached runs (tests share them within a session)
+# ---------------------------------------------------------------------------
+from functools import lru_cache  # noqa: E402
+
+TRACE_MUSCLES = {"Brachialis": "Brachialis", "Song_App_E": "Song App E",
+                 "Soleus-like": "Soleus-like"}
+STRATS = ("natural-discrete-bc", "natural-discrete", "natural-continuous", "intramuscular-fes")
+
+
+@lru_cache(maxsize=None)
+def sample_db():
+    try:
+        import vm_core
+        return vm_core.load(REF / "sample_muscles_original_layout.mat")
+    except Exception:   # database layer unavailable: the tiny reader
+        return read_sample_muscles()
+
+
+@lru_cache(maxsize=None)
+def trace(fname):
+    return np.genfromtxt(TRACES / fname, delimiter=",", names=True)
+
+
+@lru_cache(maxsize=None)
+def trace_run(fname, mode):
+    from vm_core.model import build_model
+    mus, strat, _prot = fname[:-4].split(".")
+    a = trace(fname)
+    m = build_model(sample_db(), TRACE_MUSCLES[mus], recruitment=strat, mode=mode)
+    r = m.simulate(a["time"], a["length"], a["activation"], a["frequency"])
+    return m.f0, r
+
+
+def appendix_e_db(n_units=30):
+    """Manual Appendix E: human S 60 %, F 40 %, default apportioning (rank rule)."""
+    def default(P, R, N):
+        s = sum(R + i for i in range(1, N + 1))
+        return [P * (R + k) / s for k in range(1, N + 1)]
+    m = make_muscle("AppE", 122.4, 13.8, 4.2, 18.4, 0.8,
+                    {"S": default(0.6, 2, n_units), "F": default(0.4, 3, n_units)})
+    return mdb_with([m])
+
+
+def appendix_f_db():
+    def default(P, R, N):
+        s = sum(R + i for i in range(1, N + 1))
+        return [P * (R + k) / s for k in range(1, N + 1)]
+    m = make_muscle("AppF", 614.4, 16.3, 17.0, 32.9, 0.8,
+                    {"S": default(0.3, 2, 10), "F": default(0.7, 3, 5)})
+    return mdb_with([m])
