@@ -153,5 +153,5 @@ def test_distribution_thresholds_of_continuous_and_fes(qtbot):
     assert sorted(set(thr)) == pytest.approx(sorted(lumped.unit_threshold))
     assert [f for f, _u in order][:10] == ["SS"] * 10 and thr[0] == pytest.approx(0.001)
     w.strategy_actions["intramuscular-fes"].trigger()
-    assert d.bars()[1] is None
+    assert d.bars()[1] is None and "lumps" in d.note.text()
     d.close()

@@ -273,6 +273,8 @@ class ManualDistributionDialog(QDialog):
             lumped = from_database(self.mdb, m.name, recruitment=strat)
             by_type = dict(zip([t["name"] for t in lumped.types], lumped.unit_threshold))
             return order, [by_type[ft] for ft, _u in order]
+        self.note.setText("Intramuscular FES lumps each fiber type into one unit whatever its number of units: "
+                          "the unit sizes below matter only for the natural strategies.")
         return order, None
 
     def _draw(self):
