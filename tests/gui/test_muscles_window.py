@@ -175,3 +175,24 @@ def test_fiber_type_file_saved_elsewhere_is_followed(qtbot, tmp_path, win):
     assert cell(win, 0, "f0") == f"{3 * f0:.4g}"
     win.act_undo.trigger()               # the reload is an undoable edit
     assert win.mdb.derived(0).f0 == pytest.approx(f0)
+
+
+def test_keyboard_shortcuts(qtbot, win):
+    win.activateWindow()
+    qtbot.waitUntil(lambda: win.isActiveWindow(), timeout=5000)
+    win.table.setFocus()
+    win.table.setCurrentIndex(win.model.index(0, 1))
+    qtbot.keyClick(win.table, Qt.Key_M, Qt.ControlModifier | Qt.ShiftModifier)   # Add Muscle
+    assert win.model.rowCount() == 8 and win.mdb.muscles[1].name == ""
+    qtbot.keyClick(win.table, Qt.Key_Z, Qt.ControlModifier)                      # Undo
+    assert win.model.rowCount() == 7
+    # typing in a cell starts editing it; Enter commits
+    win.table.setCurrentIndex(win.model.index(2, column(win, "Ur")))
+    qtbot.keyClicks(win.table, "0")
+    from PySide6.QtWidgets import QApplication, QLineEdit
+    ed = QApplication.focusWidget()
+    assert isinstance(ed, QLineEdit)
+    qtbot.keyClicks(ed, ".7")
+    qtbot.keyClick(ed, Qt.Key_Return)
+    QApplication.processEvents()
+    assert win.mdb.muscles[2].Ur == 0.7
