@@ -129,7 +129,7 @@ def test_menu_walk_triggers_every_action(qtbot):
                 d.close()
     assert count >= 30
     assert opened == {"ManualDistributionDialog", "FiberTypeParamsDialog"}
-    assert any(k == "info" for k, *_ in w.prompts.messages)
+    assert len(w.help_windows) == 5
     quit_action.trigger()
     assert not w.isVisible()
 

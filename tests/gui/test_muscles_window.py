@@ -145,12 +145,19 @@ def test_specific_tension_change_reloads_and_f0_follows(qtbot, tmp_path, win):
 
 
 def test_help_texts(win):
-    for a in (win.act_help_props, win.act_help_apportion, win.act_help_strategies, win.act_about):
+    texts = []
+    for a in (win.act_help_props, win.act_help_apportion, win.act_help_strategies, win.act_help_equations,
+              win.act_about):
         a.trigger()
-    texts = " ".join(t for _k, _ti, t in win.prompts.messages)
-    for word in ("Muscle name", "Lpath", "Ur", "geometric", "Natural Discrete (Brown &amp; Cheng)" if False
-                 else "Natural Discrete", "Natural Continuous", "Intramuscular FES", "stimulus frequency"):
-        assert word in texts
+    for key, w in win.help_windows.items():
+        assert w.isVisible()
+        texts.append(w.browser.toPlainText())
+        w.close()
+    assert sorted(win.help_windows) == ["about", "apportioning", "equations", "properties", "strategies"]
+    text = " ".join(texts)
+    for word in ("Muscle name", "Lpath", "Ur", "geometric", "Natural Discrete (Brown & Cheng)",
+                 "Natural Continuous", "Intramuscular FES", "stimulus frequency", "Force-length", "Version"):
+        assert word in text
 
 
 def test_fiber_type_parameters_window(qtbot, win):

@@ -86,4 +86,28 @@ ABOUT = """\
 <p>Builds muscle databases from a fiber-type database, previews their force responses and exports
 runnable muscle models. A rebuild of BuildMuscles from Virtual Muscle 4.0.1 (Loeb laboratory,
 Song, Cheng, Brown and Loeb).</p>
+<p>Version {version}.</p>
 """
+
+
+def _version() -> str:
+    import vm_core
+    return vm_core.__version__
+
+
+def equations_html() -> str:
+    try:
+        from vm_gui.common.help_equations import equations_html as eq
+    except ImportError:  # pragma: no cover
+        return "<p>See Appendices B to F of the Virtual Muscle manual.</p>"
+    return eq()
+
+
+#: help key -> (window title, html or callable giving html)
+TOPICS = {
+    "properties": ("Muscle properties", PROPERTIES),
+    "apportioning": ("Apportioning methods", APPORTIONING),
+    "strategies": ("Recruitment strategies", strategies_html),
+    "equations": ("Model equations", equations_html),
+    "about": ("About vm-muscles", lambda: ABOUT.format(version=_version())),
+}

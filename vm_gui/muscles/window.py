@@ -61,6 +61,7 @@ class MusclesWindow(FileActions, EditActions, QMainWindow):
         self.undo_stack.cleanChanged.connect(self._update_title)
         self.undo_stack.indexChanged.connect(lambda _i: self._update_actions())
         self._dialogs: list = []
+        self.help_windows: dict = {}
         self._watcher = QFileSystemWatcher(self)
         self._watcher.fileChanged.connect(self._fiber_type_file_changed)
 
@@ -241,6 +242,9 @@ class MusclesWindow(FileActions, EditActions, QMainWindow):
                                            "Definition of every muscle property")
         self.act_help_apportion = self._action(h, "&Apportioning Methods", self.help_apportioning)
         self.act_help_strategies = self._action(h, "&Recruitment Strategies", self.help_strategies)
+        self.act_help_equations = self._action(h, "Model &Equations", self.help_equations, None,
+                                               "The equations of the muscle model")
+        h.addSeparator()
         self.act_about = self._action(h, "&About", self.help_about)
         for menu in (f, e, m, mo, h):
             menu.setToolTipsVisible(True)
@@ -443,14 +447,28 @@ class MusclesWindow(FileActions, EditActions, QMainWindow):
         return self.preview.wait_for_idle(timeout)
 
     # ------------------------------------------------------------- help
+    def show_help(self, key: str):
+        """Show help topic *key* of :data:`helptexts.TOPICS` in its own window."""
+        from .helpwindow import HelpWindow
+        title, html = helptexts.TOPICS[key]
+        w = self.help_windows.get(key)
+        if w is None:
+            w = self.help_windows[key] = HelpWindow(self, title, html() if callable(html) else html)
+        w.show()
+        w.raise_()
+        return w
+
     def help_properties(self):
-        self.prompts.info("Muscle properties", helptexts.PROPERTIES)
+        return self.show_help("properties")
 
     def help_apportioning(self):
-        self.prompts.info("Apportioning methods", helptexts.APPORTIONING)
+        return self.show_help("apportioning")
 
     def help_strategies(self):
-        self.prompts.info("Recruitment strategies", helptexts.strategies_html())
+        return self.show_help("strategies")
+
+    def help_equations(self):
+        return self.show_help("equations")
 
     def help_about(self):
-        self.prompts.info("About vm-muscles", helptexts.ABOUT + f"<p>Version {vm_core.__version__}</p>")
+        return self.show_help("about")
