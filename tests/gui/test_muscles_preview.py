@@ -77,6 +77,13 @@ def test_preview_overlay_muscles_strategies_and_outputs(qtbot, tmp_path):
     assert head.startswith("Brachialis x,Brachialis y")
 
 
+def test_preview_limits_overlay_to_six_muscles(qtbot):
+    w = make_window(qtbot, compute=mass_compute)
+    w.select_rows(range(7))
+    assert w.wait_for_idle()
+    assert len(w.preview.plot.getPlotItem().listDataItems()) == 6
+
+
 def test_preview_error_is_shown_not_raised(qtbot):
     def boom(job):
         raise ValueError("no model for you")

@@ -159,16 +159,19 @@ class PreviewPanel(QWidget):
     def make_job(self) -> dict | None:
         """A snapshot of what to compute (the core objects are copied)."""
         mdb = self.window.mdb
-        rows = [r for r in self.window.selected_rows() if mdb.muscles[r].name][:MAX_MUSCLES]
+        named = [r for r in self.window.selected_rows() if mdb.muscles[r].name]
+        rows = named[:MAX_MUSCLES]
         if not rows:
             return None
+        notes = [f"showing the first {MAX_MUSCLES} of {len(named)} selected muscles"] if len(named) > len(rows) \
+            else []
         snap = MuscleDatabase(mdb.fiber_type_db.copy(), [mdb.muscles[r].copy() for r in rows],
                               fiber_type_path=mdb.fiber_type_path)
         snap.recruitment = mdb.recruitment
         snap.outputs = list(mdb.outputs)
         outputs = list(mdb.outputs) if self.show_outputs.isChecked() else []
         return {"db": snap, "names": [m.name for m in snap.muscles], "strategies": self.strategies(),
-                "protocol": self.protocol.currentData(), "outputs": outputs}
+                "protocol": self.protocol.currentData(), "outputs": outputs, "notes": notes}
 
     def request(self, immediate: bool = False):
         """Schedule a recomputation (debounced)."""

@@ -72,7 +72,7 @@ def compute(job: dict) -> dict:
     build, protocols = _protocols()
     db, key = job["db"], job["protocol"]
     multi_s = len(job["strategies"]) > 1
-    curves, extra, notes = [], [], []
+    curves, extra, notes = [], [], list(job.get("notes", []))
     xlabel, ylabel = ("Time", "s"), ("Force", "N")
     for name in job["names"]:
         for strat in job["strategies"]:
