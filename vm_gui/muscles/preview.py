@@ -268,7 +268,7 @@ class PreviewPanel(QWidget):
         self.extra.setVisible(bool(result.get("extra")))
         notes = result.get("notes", [])
         secs = result.get("seconds")
-        txt = f"{secs * 1000:.0f} ms" if secs is not None else ""
+        txt = f"computed in {secs * 1000:.0f} ms" if secs is not None else ""
         self.status.setText("; ".join([*notes[:1], txt]).strip("; "))
         self.status.setToolTip("\n".join(notes))
 
