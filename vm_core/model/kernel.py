@@ -937,8 +937,49 @@ def fce_now(lmt, U, fst, y, G, TP, UT, UP, UTHR):
     return fse
 
 
+KINK_TOL = 0.05     # L0/s: a change of input velocity larger than this ...
+REFINE_T = 0.02     # s: ... is followed by this long ...
+REFINE_F = 8.0      # ... at an internal step hmax / REFINE_F (the mass-tendon ringing)
+
+
 @njit(cache=True)
-def fast_run(tg, lg, ug, fg, y, G, TP, UT, UP, UTHR, hmax, out_f, out_L, out_V):
+def plan_interval(dt, l0, l1, prev_s, refine_left, hmax, L0):
+    """Number of internal steps for one input interval, the interval's input
+    velocity and the refinement time left afterwards."""
+    sl = (l1 - l0) / dt
+    if abs(sl - prev_s) / L0 > KINK_TOL:
+        refine_left = REFINE_T
+    hk = hmax
+    if refine_left > 0.0:
+        hk = hmax / REFINE_F
+        refine_left -= dt
+    ns = int(math.ceil(dt / hk - 1e-9))
+    if ns < 1:
+        ns = 1
+    return ns, sl, refine_left
+
+
+@njit(cache=True)
+def fast_advance(dt, lmt0, lmt1, u0, u1, f0, f1, y, G, TP, UT, UP, UTHR, hmax, A, dA, C, dC,
+                 plan):
+    """One input interval. plan[0] = previous input velocity (cm/s),
+    plan[1] = refinement time left; both updated."""
+    ns, sl, rl = plan_interval(dt, lmt0, lmt1, plan[0], plan[1], hmax, G[G_L0])
+    plan[0] = sl
+    plan[1] = rl
+    for s in range(ns):
+        w0 = s / ns
+        w1 = (s + 1) / ns
+        fast_step(dt / ns, lmt0 + w0 * (lmt1 - lmt0), lmt0 + w1 * (lmt1 - lmt0),
+                  u0 + w0 * (u1 - u0), u0 + w1 * (u1 - u0),
+                  f0 + w0 * (f1 - f0), f0 + w1 * (f1 - f0),
+                  y, G, TP, UT, UP, UTHR, A, dA, C, dC)
+    fse, d = tendon(G, lmt1, y[0])
+    return fse
+
+
+@njit(cache=True)
+def fast_run(tg, lg, ug, fg, y, G, TP, UT, UP, UTHR, hmax, out_f, out_L, out_V, plan):
     """Integrate over the sample grid; y holds the state at tg[0] on entry and
     the state at tg[-1] on exit. Outputs Fse (F0), L, V at each sample."""
     nt = TP.shape[0]
@@ -952,42 +993,11 @@ def fast_run(tg, lg, ug, fg, y, G, TP, UT, UP, UTHR, hmax, out_f, out_L, out_V):
     out_L[0] = y[0]
     out_V[0] = y[1]
     for k in range(n - 1):
-        dt = tg[k + 1] - tg[k]
-        ns = int(math.ceil(dt / hmax - 1e-9))
-        if ns < 1:
-            ns = 1
-        h = dt / ns
-        for s in range(ns):
-            w0 = s / ns
-            w1 = (s + 1) / ns
-            l0 = lg[k] + w0 * (lg[k + 1] - lg[k])
-            l1 = lg[k] + w1 * (lg[k + 1] - lg[k])
-            u0 = ug[k] + w0 * (ug[k + 1] - ug[k])
-            u1 = ug[k] + w1 * (ug[k + 1] - ug[k])
-            f0 = fg[k] + w0 * (fg[k + 1] - fg[k])
-            f1 = fg[k] + w1 * (fg[k + 1] - fg[k])
-            fast_step(h, l0, l1, u0, u1, f0, f1, y, G, TP, UT, UP, UTHR, A, dA, C, dC)
-        fse, d = tendon(G, lg[k + 1], y[0])
+        fse = fast_advance(tg[k + 1] - tg[k], lg[k], lg[k + 1], ug[k], ug[k + 1], fg[k],
+                           fg[k + 1], y, G, TP, UT, UP, UTHR, hmax, A, dA, C, dC, plan)
         out_f[k + 1] = fse
         out_L[k + 1] = y[0]
         out_V[k + 1] = y[1]
-
-
-@njit(cache=True)
-def fast_advance(dt, lmt0, lmt1, u0, u1, f0, f1, y, G, TP, UT, UP, UTHR, hmax, A, dA, C, dC):
-    ns = int(math.ceil(dt / hmax - 1e-9))
-    if ns < 1:
-        ns = 1
-    h = dt / ns
-    for s in range(ns):
-        w0 = s / ns
-        w1 = (s + 1) / ns
-        fast_step(h, lmt0 + w0 * (lmt1 - lmt0), lmt0 + w1 * (lmt1 - lmt0),
-                  u0 + w0 * (u1 - u0), u0 + w1 * (u1 - u0),
-                  f0 + w0 * (f1 - f0), f0 + w1 * (f1 - f0),
-                  y, G, TP, UT, UP, UTHR, A, dA, C, dC)
-    fse, d = tendon(G, lmt1, y[0])
-    return fse
 
 
 @njit(cache=True, parallel=True)
@@ -1002,6 +1012,7 @@ def batch_run(tg, LG, UG, FG, Y0, GG, TPS, UTS, UPS, UTHRS, NUS, hmax, OUT):
         oL = np.empty(n)
         oV = np.empty(n)
         of = np.empty(n)
+        plan = np.zeros(2)
         fast_run(tg, LG[m], UG[m], FG[m], y, GG[m], TPS[m], UTS[m, :nu], UPS[m, :nu],
-                 UTHRS[m, :nu], hmax, of, oL, oV)
+                 UTHRS[m, :nu], hmax, of, oL, oV, plan)
         OUT[m, :] = of

@@ -108,6 +108,7 @@ class Model:
         self._C = np.zeros(self.TP.shape[0])
         self._dC = np.zeros(self.TP.shape[0])
         self._y = None
+        self._plan = np.zeros(2)
         self._last = None     # (lmt cm, u, f) of the previous step call
         self._time = 0.0
 
@@ -149,6 +150,7 @@ class Model:
             raise ModelError(f"length is not finite ({length!r})")
         self._y = self.initial_state(length)
         self._last = (length * 100.0, min(1.0, max(0.0, float(activation))), float(frequency))
+        self._plan = np.zeros(2)
         self._time = 0.0
         return float(K.tendon(self.G, self._last[0], self._y[0])[0]) * self.f0
 
@@ -156,12 +158,14 @@ class Model:
         """Full state (a copy): restoring it continues a run bit for bit."""
         if self._y is None:
             raise ModelError("the model has no state yet: call reset(length) first")
-        return {"y": self._y.copy(), "last": tuple(self._last), "time": self._time}
+        return {"y": self._y.copy(), "last": tuple(self._last), "time": self._time,
+                "plan": self._plan.copy()}
 
     def set_state(self, state: dict):
         self._y = np.array(state["y"], dtype=float, copy=True)
         self._last = tuple(state["last"])
         self._time = float(state["time"])
+        self._plan = np.array(state.get("plan", (0.0, 0.0)), dtype=float, copy=True)
 
     @property
     def state_vector(self):
@@ -190,7 +194,7 @@ class Model:
         l0, u0, f0 = self._last
         fse = K.fast_advance(dt, l0, lmt, u0, u, f0, f, self._y, self.G, self.TP, self.UT,
                              self.UP, self.UTHR, self.hmax, self._A, self._dA, self._C,
-                             self._dC)
+                             self._dC, self._plan)
         self._last = (lmt, u, f)
         self._time += dt
         return fse * self.f0
@@ -214,18 +218,21 @@ class Model:
         u = np.clip(activation, 0.0, 1.0)
         if state is not None:
             y = np.array(state["y"], dtype=float, copy=True)
+            plan = np.array(state.get("plan", (0.0, 0.0)), dtype=float, copy=True)
         else:
             y = self.initial_state(length[0])
+            plan = np.zeros(2)
         if mode == "fast":
             n = time.shape[0]
             of = np.empty(n)
             oL = np.empty(n)
             oV = np.empty(n)
             K.fast_run(time, lmt, u, frequency, y, self.G, self.TP, self.UT, self.UP,
-                       self.UTHR, self.hmax, of, oL, oV)
+                       self.UTHR, self.hmax, of, oL, oV, plan)
         else:
             of, oL, oV, y = self._reference(time, lmt, u, frequency, y)
         self._y = y
+        self._plan = plan
         self._last = (lmt[-1], u[-1], frequency[-1])
         self._time = float(time[-1])
         return self._result(time, of, oL, oV, u, frequency)
