@@ -134,3 +134,17 @@ def test_fast_matches_reference_for_unit_counts(strategy, n):
                       atol=1e-9).simulate(t, lmt, u, f)
     err = np.max(np.abs(fast.force_f0 - ref.force_f0))
     assert err < 1e-3, err
+
+
+def test_batch_equals_single_runs():
+    from vm_core.model import simulate_batch
+    db = sample_db()
+    ms = [build_model(db, n, recruitment=s) for n in ("Brachialis", "Soleus-like")
+          for s in ("natural-discrete-bc", "natural-continuous", "intramuscular-fes")]
+    t = np.arange(0, 0.3, 1e-3)
+    u = np.clip(t / 0.1, 0, 1)
+    LG = np.array([np.full_like(t, 0.145)] * 3 + [np.full_like(t, 0.288)] * 3)
+    f = np.full_like(t, 20.0)
+    out = simulate_batch(ms, t, LG, u, f)
+    for k, m in enumerate(ms):
+        assert np.array_equal(out[k], m.simulate(t, LG[k], u, f).force)

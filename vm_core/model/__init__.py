@@ -47,3 +47,7 @@ def build_model(muscle_db, name: str, recruitment: str | None = None, outputs=No
 __all__ = ["Model", "SimResult", "ModelSpec", "ModelError", "STRATEGIES", "build_model", "from_database",
            "normalize_strategy", "export_models", "load_model", "model_names", "read_model_file",
            "rebuild_models", "MODEL_FORMAT"]
+
+from .batch import simulate_batch  # noqa: E402
+
+__all__ += ["simulate_batch"]

@@ -664,11 +664,16 @@ def units_advance(h, L, V, ua, ub, fst, y, G, TP, UT, UP, UTHR):
             fenv = fst / tp[T_F05]
             if fenv < 0.0:
                 fenv = 0.0
-            af, om, a1, a2, a3, a4 = activation_af(tp, fenv, Su, Yu, Lx, 0.0)
+            af = 0.0   # not needed: FES fall time uses U > 0, no effective length
+            om = 1.0
             Tf = unit_tf(tp, strat, fint, feff, fenv, Lc, af, 1.0 if um > 0.0 else 0.0)
             fi, fe = cascade(fint, feff, ua, su, Tf, h)
         else:
-            af, om, a1, a2, a3, a4 = activation_af(tp, feff, Su, Yu, Lx, 0.0)
+            if strat == S_BC or fint - feff < 0.0:
+                af, om, a1, a2, a3, a4 = activation_af(tp, feff, Su, Yu, Lx, 0.0)
+            else:
+                af = 0.0   # only the fall branch and the effective length need Af
+                om = 1.0
             thr = UTHR[j]
             if thr >= 1.0:
                 fenv = 0.0
@@ -881,11 +886,10 @@ def lv_stage(h, gam, L0s, V0s, kL, kV, t_lmt, Lg, Vg, Lref, G, TP, A, dA, C, dC,
         dV = (j11 * r2 - j21 * r1) / det
         L -= dL
         V -= dV
-        if abs(dL) < 1e-14 * (1.0 + abs(L)) and abs(dV) < 1e-12 * (1.0 + abs(V)):
+        if abs(dL) < 1e-13 * (1.0 + abs(L)) and abs(dV) < 1e-11 * (1.0 + abs(V)):
             break
-    fse, dfse = tendon(G, t_lmt, L)
-    fce, fL, fV = lv_force(L, V, Lref, G, TP, A, dA, C, dC, fes)
-    return L, V, KM * (fse - fce)
+    # the stage derivative from the stage equation itself (no extra evaluation)
+    return L, V, (V - V0s - kV) / hg
 
 
 GAMMA = 1.0 - 1.0 / math.sqrt(2.0)
