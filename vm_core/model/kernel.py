@@ -742,85 +742,115 @@ def units_advance(h, L, V, ua, ub, fst, y, G, TP, UT, UP, UTHR):
 
 
 @njit(cache=True)
-def aggregates(L, y, G, TP, UT, UP, UTHR, A, dA, C, dC):
-    """Per fiber type coefficients of the CE force for the (L, V) solve:
-    discrete / continuous: Fce = Fpe1 + sum_i (A_i + dA_i dL) (Fpe2 + FLFV_i)
-    FES: Fce = sum_i (A_i + dA_i dL) FLFV_i + max(0, Fpe1 + Fpe2 sum_i (C_i + dC_i dL))
+def aggregates(L, V, um, fst, y, G, TP, UT, UP, UTHR, A, dA, C, dC):
+    """Per fiber type coefficients of the CE force for the (L, V) solve, at the
+    state y (the middle of the step), with their rates of change in time:
+    discrete / continuous: Fce = Fpe1 + sum_i a_i (Fpe2 + FLFV_i)
+    FES: Fce = sum_i a_i FLFV_i + max(0, Fpe1 + Fpe2 sum_i c_i)
+    a_i = A[i] + dA[i] (L - Lref) + A[nt + i] tau,  c_i likewise with C, dC.
     """
     strat = int(G[G_STRAT])
     nt = TP.shape[0]
     nu = UT.shape[0]
     base = 3 + nt
     Lc, dLc = clampL(L)
-    for i in range(nt):
+    for i in range(2 * nt):
         A[i] = 0.0
         dA[i] = 0.0
         C[i] = 0.0
         dC[i] = 0.0
     Ueff = y[2]
     D = 0.0
+    nrec = 0
+    dUe = 0.0
     if strat == S_NC:
         for j in range(nu):
             if Ueff >= UTHR[j]:
                 D += Ueff - UTHR[j]
+                nrec += 1
+        dD = float(nrec)
         if D == 0.0:
             D = 1.0
+            dD = 0.0
+        TU = 0.03 if um >= Ueff else 0.15
+        dUe = (um - Ueff) / TU
     for j in range(nu):
         i = UT[j]
         tp = TP[i]
         k = base + 4 * j
+        fint = y[k]
         feff = y[k + 1]
-        Su = y[k + 2] if tp[T_HASSAG] > 0.5 else 1.0
-        Yu = y[3 + i] if tp[T_HASYIELD] > 0.5 else 1.0
-        if strat == S_BC:
-            Leff = y[k + 3]
-            Lx = Leff if Leff > LCLAMP_LO else LCLAMP_LO
-            af, om, a1, a2, a3, aL = activation_af(tp, feff, Su, Yu, Lx, 0.0)
-            A[i] += af * UP[j]
-        elif strat == S_ND:
-            af, om, a1, a2, a3, aL = activation_af(tp, feff, Su, Yu, Lc, dLc)
-            A[i] += af * UP[j]
-            dA[i] += aL * UP[j]
-        elif strat == S_NC:
-            if Ueff >= UTHR[j]:
+        S = y[k + 2]
+        hs = tp[T_HASSAG] > 0.5
+        hy = tp[T_HASYIELD] > 0.5
+        Su = S if hs else 1.0
+        Yu = y[3 + i] if hy else 1.0
+        if strat == S_FES:
+            fenv = fst / tp[T_F05]
+            if fenv < 0.0:
+                fenv = 0.0
+            fa = fenv
+            Lx = Lc
+            dLx = dLc
+        else:
+            fenv = envelope(tp, UTHR[j], um)
+            fa = feff
+            if strat == S_BC:
+                Leff = y[k + 3]
+                Lx = Leff if Leff > LCLAMP_LO else LCLAMP_LO
+                dLx = 0.0
+            else:
+                Lx = Lc
+                dLx = dLc
+        if strat == S_NC and Ueff < UTHR[j]:
+            continue
+        af, om, a_fe, a_S, a_Y, aL = activation_af(tp, fa, Su, Yu, Lx, dLx)
+        # rates of the unit states at y
+        Tf = unit_tf(tp, strat, fint, feff, fenv, Lc, af, 1.0 if um > 0.0 else 0.0)
+        dfe = (fint - feff) / Tf
+        dS = 0.0
+        if hs:
+            if strat == S_FES:
+                on = fenv > 0.1
+            else:
+                on = feff >= 0.1
+            aS = tp[T_AS2] if on else tp[T_AS1]
+            dS = (aS - S) / tp[T_TS]
+        dY = 0.0
+        if hy:
+            yt = 1.0 - tp[T_CY] * (1.0 - math.exp(-abs(V) / tp[T_VY]))
+            dY = (yt - y[3 + i]) / tp[T_TY]
+        if not hs:
+            a_S = 0.0
+        if not hy:
+            a_Y = 0.0
+        p = UP[j]
+        if strat == S_FES:
+            A[i] += feff * p * af
+            dA[i] += feff * p * aL
+            C[i] += p * af
+            dC[i] += p * aL
+            dsy = a_S * dS + a_Y * dY
+            A[nt + i] += p * (dfe * af + feff * dsy)
+            C[nt + i] += p * dsy
+        else:
+            daf = a_fe * dfe + a_S * dS + a_Y * dY
+            if strat == S_NC:
                 w = Ueff * (Ueff - UTHR[j]) / D
-                af, om, a1, a2, a3, aL = activation_af(tp, feff, Su, Yu, Lc, dLc)
+                dw = ((Ueff - UTHR[j]) / D + Ueff * (1.0 / D - (Ueff - UTHR[j]) * dD / (D * D))) * dUe
                 A[i] += w * af
                 dA[i] += w * aL
+                A[nt + i] += w * daf + dw * af
+            else:
+                A[i] += af * p
+                dA[i] += aL * p
+                A[nt + i] += daf * p
 
 
 @njit(cache=True)
-def aggregates_fes(L, fst, y, G, TP, UT, UP, A, dA, C, dC):
-    nt = TP.shape[0]
-    nu = UT.shape[0]
-    base = 3 + nt
-    Lc, dLc = clampL(L)
-    for i in range(nt):
-        A[i] = 0.0
-        dA[i] = 0.0
-        C[i] = 0.0
-        dC[i] = 0.0
-    for j in range(nu):
-        i = UT[j]
-        tp = TP[i]
-        k = base + 4 * j
-        feff = y[k + 1]
-        Su = y[k + 2] if tp[T_HASSAG] > 0.5 else 1.0
-        Yu = y[3 + i] if tp[T_HASYIELD] > 0.5 else 1.0
-        fenv = fst / tp[T_F05]
-        if fenv < 0.0:
-            fenv = 0.0
-        af, om, a1, a2, a3, aL = activation_af(tp, fenv, Su, Yu, Lc, dLc)
-        p = UP[j]
-        A[i] += feff * p * af
-        dA[i] += feff * p * aL
-        C[i] += p * af
-        dC[i] += p * aL
-
-
-@njit(cache=True)
-def lv_force(L, V, Lref, G, TP, A, dA, C, dC, fes):
-    """CE force and derivatives in (L, V) with unit aggregates frozen."""
+def lv_force(L, V, Lref, tau, G, TP, A, dA, C, dC, fes):
+    """CE force and derivatives in (L, V) with the unit aggregates frozen
+    (linear in L - Lref and in time tau)."""
     nt = TP.shape[0]
     Lc, dLc = clampL(L)
     fp1, dfp1 = pe1(G, L, V)
@@ -831,7 +861,7 @@ def lv_force(L, V, Lref, G, TP, A, dA, C, dC, fes):
         fL = dfp1
         fV = G[G_ETA]
         for i in range(nt):
-            a = A[i] + dA[i] * dl
+            a = A[i] + dA[i] * dl + A[nt + i] * tau
             if a == 0.0 and dA[i] == 0.0:
                 continue
             g, gL, gV = flfv(TP[i], Lc, dLc, V)
@@ -845,8 +875,8 @@ def lv_force(L, V, Lref, G, TP, A, dA, C, dC, fes):
         csum = 0.0
         dcsum = 0.0
         for i in range(nt):
-            a = A[i] + dA[i] * dl
-            csum += C[i] + dC[i] * dl
+            a = A[i] + dA[i] * dl + A[nt + i] * tau
+            csum += C[i] + dC[i] * dl + C[nt + i] * tau
             dcsum += dC[i]
             if a == 0.0 and dA[i] == 0.0:
                 continue
@@ -865,7 +895,7 @@ def lv_force(L, V, Lref, G, TP, A, dA, C, dC, fes):
 
 
 @njit(cache=True)
-def lv_stage(h, gam, L0s, V0s, kL, kV, t_lmt, Lg, Vg, Lref, G, TP, A, dA, C, dC, fes):
+def lv_stage(h, gam, L0s, V0s, kL, kV, t_lmt, tau, Lg, Vg, Lref, G, TP, A, dA, C, dC, fes):
     """Solve L = L0s + kL + h gam V, V = V0s + kV + h gam KM (Fse - Fce) (Newton)."""
     KM = G[G_KM]
     L = Lg
@@ -873,7 +903,7 @@ def lv_stage(h, gam, L0s, V0s, kL, kV, t_lmt, Lg, Vg, Lref, G, TP, A, dA, C, dC,
     hg = h * gam
     for it in range(30):
         fse, dfse = tendon(G, t_lmt, L)
-        fce, fL, fV = lv_force(L, V, Lref, G, TP, A, dA, C, dC, fes)
+        fce, fL, fV = lv_force(L, V, Lref, tau, G, TP, A, dA, C, dC, fes)
         fv_ = KM * (fse - fce)
         r1 = L - L0s - kL - hg * V
         r2 = V - V0s - kV - hg * fv_
@@ -893,25 +923,22 @@ def lv_stage(h, gam, L0s, V0s, kL, kV, t_lmt, Lg, Vg, Lref, G, TP, A, dA, C, dC,
 
 
 GAMMA = 1.0 - 1.0 / math.sqrt(2.0)
-NLV = 1
+NLV = 2
 
 
 @njit(cache=True)
 def fast_step(h, lmt0, lmt1, u0, u1, f0, f1, y, G, TP, UT, UP, UTHR, A, dA, C, dC):
     """One internal step of length h; inputs go linearly from (lmt0, u0, f0)
     to (lmt1, u1, f1). y is updated in place."""
-    strat = int(G[G_STRAT])
-    fes = strat == S_FES
     # half step of the unit filters, (L, V) frozen at the start
     uh = 0.5 * (u0 + u1)
     fm = f0 + 0.25 * (f1 - f0)
     units_advance(0.5 * h, y[0], y[1], u0, uh, fm, y, G, TP, UT, UP, UTHR)
-    # (L, V) by SDIRK2 with the unit aggregates frozen
+    # (L, V) by SDIRK2 (NLV substeps), the unit aggregates taken at the middle
+    # of the step and varied linearly in time
     Lref = y[0]
-    if fes:
-        aggregates_fes(Lref, f0 + 0.5 * (f1 - f0), y, G, TP, UT, UP, A, dA, C, dC)
-    else:
-        aggregates(Lref, y, G, TP, UT, UP, UTHR, A, dA, C, dC)
+    aggregates(Lref, y[1], uh, 0.5 * (f0 + f1), y, G, TP, UT, UP, UTHR, A, dA, C, dC)
+    fes = int(G[G_STRAT]) == S_FES
     Ln = y[0]
     Vn = y[1]
     g = GAMMA
@@ -919,14 +946,18 @@ def fast_step(h, lmt0, lmt1, u0, u1, f0, f1, y, G, TP, UT, UP, UTHR, A, dA, C, d
     for sub in range(NLV):
         la = lmt0 + (lmt1 - lmt0) * (sub + g) / NLV
         lb = lmt0 + (lmt1 - lmt0) * (sub + 1.0) / NLV
-        L1, V1, a1 = lv_stage(hh, g, Ln, Vn, 0.0, 0.0, la, Ln, Vn, Lref, G, TP, A, dA, C, dC, fes)
+        ta = (sub + g) * hh - 0.5 * h
+        tb = (sub + 1.0) * hh - 0.5 * h
+        L1, V1, a1 = lv_stage(hh, g, Ln, Vn, 0.0, 0.0, la, ta, Ln, Vn, Lref, G, TP, A, dA, C,
+                              dC, fes)
         kL = hh * (1.0 - g) * V1
         kV = hh * (1.0 - g) * a1
-        L2, V2, a2 = lv_stage(hh, g, Ln, Vn, kL, kV, lb, L1, V1, Lref, G, TP, A, dA, C, dC, fes)
+        L2, V2, a2 = lv_stage(hh, g, Ln, Vn, kL, kV, lb, tb, L1, V1, Lref, G, TP, A, dA, C,
+                              dC, fes)
         Ln = L2
         Vn = V2
-    y[0] = L2
-    y[1] = V2
+    y[0] = Ln
+    y[1] = Vn
     # second half step of the unit filters, (L, V) at the end
     fm = f0 + 0.75 * (f1 - f0)
     units_advance(0.5 * h, y[0], y[1], uh, u1, fm, y, G, TP, UT, UP, UTHR)
@@ -987,10 +1018,10 @@ def fast_run(tg, lg, ug, fg, y, G, TP, UT, UP, UTHR, hmax, out_f, out_L, out_V, 
     """Integrate over the sample grid; y holds the state at tg[0] on entry and
     the state at tg[-1] on exit. Outputs Fse (F0), L, V at each sample."""
     nt = TP.shape[0]
-    A = np.zeros(nt)
-    dA = np.zeros(nt)
-    C = np.zeros(nt)
-    dC = np.zeros(nt)
+    A = np.zeros(2 * nt)
+    dA = np.zeros(2 * nt)
+    C = np.zeros(2 * nt)
+    dC = np.zeros(2 * nt)
     n = tg.shape[0]
     fse, d = tendon(G, lg[0], y[0])
     out_f[0] = fse

@@ -10,7 +10,7 @@ from . import kernel as K
 from .spec import ModelError, ModelSpec
 
 L_RANGE = (0.5, 1.8)
-DEFAULT_HMAX = 0.25e-3
+DEFAULT_HMAX = 0.5e-3
 
 
 @dataclass
@@ -103,10 +103,10 @@ class Model:
         self.atol = atol
         self.method = method
         self.G, self.TP, self.UT, self.UP, self.UTHR = spec.arrays()
-        self._A = np.zeros(self.TP.shape[0])
-        self._dA = np.zeros(self.TP.shape[0])
-        self._C = np.zeros(self.TP.shape[0])
-        self._dC = np.zeros(self.TP.shape[0])
+        self._A = np.zeros(2 * self.TP.shape[0])
+        self._dA = np.zeros(2 * self.TP.shape[0])
+        self._C = np.zeros(2 * self.TP.shape[0])
+        self._dC = np.zeros(2 * self.TP.shape[0])
         self._y = None
         self._plan = np.zeros(2)
         self._last = None     # (lmt cm, u, f) of the previous step call
