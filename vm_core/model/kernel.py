@@ -923,7 +923,7 @@ def lv_stage(h, gam, L0s, V0s, kL, kV, t_lmt, tau, Lg, Vg, Lref, G, TP, A, dA, C
 
 
 GAMMA = 1.0 - 1.0 / math.sqrt(2.0)
-NLV = 2
+NLV = 1
 
 
 @njit(cache=True)
@@ -938,14 +938,17 @@ def fast_step(h, lmt0, lmt1, u0, u1, f0, f1, y, G, TP, UT, UP, UTHR, A, dA, C, d
     # of the step and varied linearly in time
     Lref = y[0]
     aggregates(Lref, y[1], uh, 0.5 * (f0 + f1), y, G, TP, UT, UP, UTHR, A, dA, C, dC)
-    fes = int(G[G_STRAT]) == S_FES
+    strat = int(G[G_STRAT])
+    fes = strat == S_FES
+    # discrete strategies: two (L, V) substeps (cheap beside the units' cost)
+    nlv = 2 if (strat == S_BC or strat == S_ND) else NLV
     Ln = y[0]
     Vn = y[1]
     g = GAMMA
-    hh = h / NLV
-    for sub in range(NLV):
-        la = lmt0 + (lmt1 - lmt0) * (sub + g) / NLV
-        lb = lmt0 + (lmt1 - lmt0) * (sub + 1.0) / NLV
+    hh = h / nlv
+    for sub in range(nlv):
+        la = lmt0 + (lmt1 - lmt0) * (sub + g) / nlv
+        lb = lmt0 + (lmt1 - lmt0) * (sub + 1.0) / nlv
         ta = (sub + g) * hh - 0.5 * h
         tb = (sub + 1.0) * hh - 0.5 * h
         L1, V1, a1 = lv_stage(hh, g, Ln, Vn, 0.0, 0.0, la, ta, Ln, Vn, Lref, G, TP, A, dA, C,
