@@ -242,23 +242,50 @@ def force_length(model, activation: float = 1.0, lengths=None, hold: float = 0.5
     u = _smooth_step(t, 0.0, 0.05) * float(activation)
     f = np.full_like(t, float(frequency))
     xs, ys, ps = [], [], []
-    last = None
     warnings = []
-    for k, lf in enumerate(lengths):
-        lm = np.full_like(t, optimal_length(model, float(lf)))
-        active = _run(model, "force-length", t, lm, u, f)
-        passive = _run(model, "force-length", t[:2], lm[:2], np.zeros(2), f[:2])
-        xs.append(active.fascicle_length[-1])
-        ys.append(active.force_f0[-1])
-        ps.append(passive.force_f0[-1])
-        warnings += active.warnings
-        last = active
+    batch = _batch_runner(model)
+    lm_all = np.array([np.full_like(t, optimal_length(model, float(lf))) for lf in lengths])
+    chunk = max(1, int(math.ceil(len(lengths) / 5))) if progress is not None else len(lengths)
+    done = 0
+    last_lm = None
+    while done < len(lengths):
+        rows = lm_all[done:done + chunk]
+        if batch is not None:
+            out = batch([model] * len(rows), t, rows, u, f, output="all")
+            for k in range(len(rows)):
+                xs.append(out["fascicle_length"][k, -1])
+                ys.append(out["force_f0"][k, -1])
+        else:
+            for lm in rows:
+                active = _run(model, "force-length", t, lm, u, f)
+                xs.append(active.fascicle_length[-1])
+                ys.append(active.force_f0[-1])
+        for lm in rows:
+            passive = _run(model, "force-length", t[:2], lm[:2], np.zeros(2), f[:2])
+            ps.append(passive.force_f0[-1])
+        done += len(rows)
+        last_lm = rows[-1]
         if progress is not None:
-            progress((k + 1) / len(lengths))
+            progress(done / len(lengths))
+    # the time series of the last active hold (and its warnings)
+    last = _run(model, "force-length", t, last_lm, u, f)
+    warnings += last.warnings
     last.x, last.y, last.passive = np.array(xs), np.array(ys), np.array(ps)
     last.x_label, last.y_label = "fascicle length (L0)", "force (F0)"
     last.warnings = sorted(set(warnings))
     return last
+
+
+def _batch_runner(model):
+    """vm_core.model.simulate_batch when *model* is one of the simulator's
+    fast-mode models (sweeps then run in one parallel compiled call)."""
+    try:
+        from .model import Model, simulate_batch
+    except Exception:   # pragma: no cover
+        return None
+    if isinstance(model, Model) and model.mode == "fast":
+        return simulate_batch
+    return None
 
 
 def force_velocity(model, activation: float = 1.0, velocities=None, frequency: float = 60.0,

@@ -19,7 +19,9 @@ def simulate_batch(models, time, length, activation, frequency=None, hmax=None,
 
     length, activation, frequency: 1-D (shared by all models) or 2-D
     (one row per model). Returns an array (n_models, n_samples) of force in N
-    (``output="force"``) or in F0 (``output="force_f0"``).
+    (``output="force"``) or in F0 (``output="force_f0"``); ``output="all"``
+    gives a dict of such arrays: force, force_f0, fascicle_length,
+    fascicle_velocity.
     """
     models = list(models)
     if not models:
@@ -72,16 +74,21 @@ def simulate_batch(models, time, length, activation, frequency=None, hmax=None,
         y = K.init_state(GG[k], TPS[k], UTS[k, :u_], LG[k, 0], m.initial == "equilibrium")
         Y0[k, :y.shape[0]] = y
     OUT = np.empty((M, n))
+    OUTL = np.empty((M, n))
+    OUTV = np.empty((M, n))
     h = float(hmax if hmax is not None else models[0].hmax or DEFAULT_HMAX)
     if threads is not None:
         import numba
         old = numba.get_num_threads()
         numba.set_num_threads(int(threads))
     try:
-        K.batch_run(time, LG, UG, FG, Y0, GG, TPS, UTS, UPS, UTHRS, NUS, h, OUT)
+        K.batch_run(time, LG, UG, FG, Y0, GG, TPS, UTS, UPS, UTHRS, NUS, h, OUT, OUTL, OUTV)
     finally:
         if threads is not None:
             numba.set_num_threads(old)
     if output == "force_f0":
         return OUT
+    if output == "all":
+        return {"force": OUT * GG[:, K.G_F0][:, None], "force_f0": OUT,
+                "fascicle_length": OUTL, "fascicle_velocity": OUTV}
     return OUT * GG[:, K.G_F0][:, None]

@@ -1039,18 +1039,14 @@ def fast_run(tg, lg, ug, fg, y, G, TP, UT, UP, UTHR, hmax, out_f, out_L, out_V, 
 
 
 @njit(cache=True, parallel=True)
-def batch_run(tg, LG, UG, FG, Y0, GG, TPS, UTS, UPS, UTHRS, NUS, hmax, OUT):
+def batch_run(tg, LG, UG, FG, Y0, GG, TPS, UTS, UPS, UTHRS, NUS, hmax, OUT, OUTL, OUTV):
     """Many models at once. Row m of each 2-D array belongs to model m; unit
-    arrays are padded, NUS[m] gives the unit count. OUT[m, :] = Fse (F0)."""
+    arrays are padded, NUS[m] gives the unit count. OUT[m, :] = Fse (F0),
+    OUTL, OUTV: fascicle length and velocity."""
     M = GG.shape[0]
-    n = tg.shape[0]
     for m in prange(M):
         nu = NUS[m]
         y = Y0[m, :3 + TPS.shape[1] + 4 * nu].copy()
-        oL = np.empty(n)
-        oV = np.empty(n)
-        of = np.empty(n)
         plan = np.zeros(2)
         fast_run(tg, LG[m], UG[m], FG[m], y, GG[m], TPS[m], UTS[m, :nu], UPS[m, :nu],
-                 UTHRS[m, :nu], hmax, of, oL, oV, plan)
-        OUT[m, :] = of
+                 UTHRS[m, :nu], hmax, OUT[m], OUTL[m], OUTV[m], plan)
