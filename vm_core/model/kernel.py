@@ -628,7 +628,7 @@ def unit_tf(tp, strat, fint, feff, fenv, Lc, af, uon):
 
 
 @njit(cache=True)
-def units_advance(h, L, V, ua, ub, fst, y, G, TP, UT, UP, UTHR):
+def units_advance(h, L, V, ua, ub, fst, y, G, TP, UT, UP, UTHR, AC, use_cache):
     """Advance Y, Ueff and every unit's filters over h with (L, V) frozen,
     the activation going linearly from ua to ub (recruitment thresholds are
     located exactly), and the time constants frozen (exact solutions)."""
@@ -669,7 +669,12 @@ def units_advance(h, L, V, ua, ub, fst, y, G, TP, UT, UP, UTHR):
             Tf = unit_tf(tp, strat, fint, feff, fenv, Lc, af, 1.0 if um > 0.0 else 0.0)
             fi, fe = cascade(fint, feff, ua, su, Tf, h)
         else:
-            if strat == S_BC or fint - feff < 0.0:
+            if use_cache:
+                # Brown & Cheng right after the (L, V) solve: the state Af
+                # depends on is the one the aggregates were computed at
+                af = AC[2 * nt + 2 * j]
+                om = AC[2 * nt + 2 * j + 1]
+            elif strat == S_BC or fint - feff < 0.0:
                 af, om, a1, a2, a3, a4 = activation_af(tp, feff, Su, Yu, Lx, 0.0)
             else:
                 af = 0.0   # only the fall branch and the effective length need Af
@@ -803,8 +808,12 @@ def aggregates(L, V, um, fst, y, G, TP, UT, UP, UTHR, A, dA, C, dC):
                 Lx = Lc
                 dLx = dLc
         if strat == S_NC and Ueff < UTHR[j]:
+            A[2 * nt + 2 * j] = 0.0
+            A[2 * nt + 2 * j + 1] = 1.0
             continue
         af, om, a_fe, a_S, a_Y, aL = activation_af(tp, fa, Su, Yu, Lx, dLx)
+        A[2 * nt + 2 * j] = af
+        A[2 * nt + 2 * j + 1] = om
         # rates of the unit states at y
         Tf = unit_tf(tp, strat, fint, feff, fenv, Lc, af, 1.0 if um > 0.0 else 0.0)
         dfe = (fint - feff) / Tf
@@ -933,7 +942,7 @@ def fast_step(h, lmt0, lmt1, u0, u1, f0, f1, y, G, TP, UT, UP, UTHR, A, dA, C, d
     # half step of the unit filters, (L, V) frozen at the start
     uh = 0.5 * (u0 + u1)
     fm = f0 + 0.25 * (f1 - f0)
-    units_advance(0.5 * h, y[0], y[1], u0, uh, fm, y, G, TP, UT, UP, UTHR)
+    units_advance(0.5 * h, y[0], y[1], u0, uh, fm, y, G, TP, UT, UP, UTHR, A, False)
     # (L, V) by SDIRK2 (NLV substeps), the unit aggregates taken at the middle
     # of the step and varied linearly in time
     Lref = y[0]
@@ -963,7 +972,7 @@ def fast_step(h, lmt0, lmt1, u0, u1, f0, f1, y, G, TP, UT, UP, UTHR, A, dA, C, d
     y[1] = Vn
     # second half step of the unit filters, (L, V) at the end
     fm = f0 + 0.75 * (f1 - f0)
-    units_advance(0.5 * h, y[0], y[1], uh, u1, fm, y, G, TP, UT, UP, UTHR)
+    units_advance(0.5 * h, y[0], y[1], uh, u1, fm, y, G, TP, UT, UP, UTHR, A, strat == S_BC)
 
 
 @njit(cache=True)
@@ -1021,7 +1030,7 @@ def fast_run(tg, lg, ug, fg, y, G, TP, UT, UP, UTHR, hmax, out_f, out_L, out_V, 
     """Integrate over the sample grid; y holds the state at tg[0] on entry and
     the state at tg[-1] on exit. Outputs Fse (F0), L, V at each sample."""
     nt = TP.shape[0]
-    A = np.zeros(2 * nt)
+    A = np.zeros(2 * nt + 2 * UT.shape[0])
     dA = np.zeros(2 * nt)
     C = np.zeros(2 * nt)
     dC = np.zeros(2 * nt)
