@@ -48,15 +48,16 @@ def main():
         fig[s] = (tf, tr)
         print(f"{s:22s} {tf * 1e3:10.2f} {tr:14.2f} {tr / tf:8.0f}x")
     # step loop from Python
-    m = build_model(mdb, "AppE", recruitment="natural-discrete")
-    m.reset(0.16)
-    m.step(1e-3, 0.16, 0.5)
-    n = 2000
-    t0 = time.perf_counter()
-    for k in range(n):
-        m.step(1e-3, 0.16, u[k])
-    ts = (time.perf_counter() - t0) / n
-    print(f"step(dt=1 ms) from Python, natural-discrete: {ts * 1e6:.1f} us per call")
+    for s in ("natural-discrete", "natural-continuous"):
+        m = build_model(mdb, "AppE", recruitment=s)
+        m.reset(0.16)
+        m.step(1e-3, 0.16, 0.5)
+        n = 2000
+        t0 = time.perf_counter()
+        for k in range(n):
+            m.step(1e-3, 0.16, u[k])
+        ts = (time.perf_counter() - t0) / n
+        print(f"step(dt=1 ms) from Python, {s}: {ts * 1e6:.1f} us per call")
     # batch
     nc = build_model(mdb, "AppE", recruitment="natural-continuous")
     ms = [nc] * 1000
