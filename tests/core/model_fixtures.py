@@ -1,122 +1,51 @@
-"""Shared helpers of the simulator tests: fixture muscles without the database
-layer (a tiny scipy.io reader), reference traces, cached runs."""
+"""Shared helpers of the simulator tests: fixture muscles through the core,
+reference traces, cached runs."""
 from __future__ import annotations
 
-import os
-from pathlib import Path
-from types import SimpleNamespace
+from functools import lru_cache
 
 import numpy as np
-import scipy.io as sio
 
-REF = Path(os.environ.get("VM_REFERENCE", "/work/shared/reference"))
+import vm_core
+from vm_core.muscles import Allocation, Muscle, MuscleDatabase
+
+from ..conftest import REFERENCE as REF
+
 TRACES = REF / "traces"
-
-_FT_MAP = {"name": "Fiber_Type_Name", "recruitment_rank": "Recruitment_Rank", "f05": "F0_5",
-           "fmin": "Fmin", "fmax": "Fmax", "v05": "V0_5"}
-_GEN_MAP = {"sarcomere_length": "Sarcomere_Length", "specific_tension": "Specific_Tension",
-            "viscosity": "Viscosity"}
-
-
-def read_fiber_types(path):
-    d = sio.loadmat(str(path), squeeze_me=True, struct_as_record=False)
-    fts = []
-    for f in np.atleast_1d(d["Fiber_Type_Database"]):
-        ns = SimpleNamespace()
-        for k in f._fieldnames:
-            v = getattr(f, k)
-            try:
-                v = float(v)
-            except (TypeError, ValueError):
-                pass
-            setattr(ns, k, v)
-        for a, b in _FT_MAP.items():
-            v = getattr(f, b)
-            setattr(ns, a, v if isinstance(v, str) else float(v))
-        fts.append(ns)
-    g = d["FTD_General_Parameters"]
-    gen = SimpleNamespace(**{k: float(getattr(g, k)) for k in
-                             ("c1", "k1", "Lr1", "c2", "k2", "Lr2", "cT", "kT", "LrT")})
-    for a, b in _GEN_MAP.items():
-        setattr(gen, a, float(getattr(g, b)))
-
-    class FTDB(SimpleNamespace):
-        def __getitem__(self, name):
-            for ft in self.fiber_types:
-                if ft.name == name:
-                    return ft
-            raise KeyError(name)
-    return FTDB(fiber_types=fts, general=gen)
-
-
-def make_muscle(name, mass, L0, L0T, Lpath, Ur, allocs):
-    """allocs: {type name: list of unit PCSA fractions}"""
-    al = {k: SimpleNamespace(fraction=float(sum(v)), n_units=len(v), units=list(map(float, v)))
-          for k, v in allocs.items()}
-    return SimpleNamespace(name=name, mass=mass, L0=L0, L0T=L0T, Lpath=Lpath, Ur=Ur, alloc=al)
-
-
-class MDB(SimpleNamespace):
-    def __getitem__(self, name):
-        for m in self.muscles:
-            if m.name == name:
-                return m
-        raise KeyError(name)
-
-
-def read_sample_muscles(path=REF / "sample_muscles_original_layout.mat", ftdb=None):
-    ftdb = ftdb or read_fiber_types(REF / "human_fiber_types.mat")
-    d = sio.loadmat(str(path), squeeze_me=True, struct_as_record=False)
-    names = list(d["Muscle_Model_Parameters"].Fiber_Type_Names)
-    muscles = []
-    for mm in np.atleast_1d(d["Muscle_Morph"]):
-        nu = np.atleast_1d(mm.Number_Units).astype(int)
-        up = np.atleast_2d(mm.Unit_PCSA)
-        if up.shape[1] != len(names):
-            up = up.reshape(-1, len(names))
-        fr = np.atleast_1d(mm.Fractional_PCSA)
-        al = {}
-        for i, n in enumerate(names):
-            al[n] = SimpleNamespace(fraction=float(fr[i]), n_units=int(nu[i]),
-                                    units=[float(x) for x in up[:nu[i], i]])
-        muscles.append(SimpleNamespace(name=mm.Muscle_Name, mass=float(mm.Mass), L0=float(mm.L0),
-                                       L0T=float(mm.L0T), Lpath=float(mm.Lpath), Ur=float(mm.Ur),
-                                       alloc=al))
-    return MDB(fiber_type_db=ftdb, muscles=muscles, recruitment="natural-discrete", outputs=[])
-
-
-def mdb_with(muscles, ftdb=None, recruitment="natural-discrete"):
-    ftdb = ftdb or read_fiber_types(REF / "human_fiber_types.mat")
-    return MDB(fiber_type_db=ftdb, muscles=list(muscles), recruitment=recruitment, outputs=[])
-
-
-def read_trace(muscle, strategy, protocol):
-    fn = TRACES / f"{muscle.replace(' ', '_')}.{strategy}.{protocol}.csv"
-    a = np.genfromtxt(fn, delimiter=",", names=True)
-    return a
-
-
-def trace_files():
-    return sorted(TRACES.glob("*.csv"))
-
-
-# ---------------------------------------------------------------------------
-# cached runs (tests share them within a session)
-# ---------------------------------------------------------------------------
-from functools import lru_cache  # noqa: E402
-
 TRACE_MUSCLES = {"Brachialis": "Brachialis", "Song_App_E": "Song App E",
                  "Soleus-like": "Soleus-like"}
 STRATS = ("natural-discrete-bc", "natural-discrete", "natural-continuous", "intramuscular-fes")
 
 
 @lru_cache(maxsize=None)
+def human_fiber_types():
+    return vm_core.load(REF / "human_fiber_types.mat")
+
+
+def make_muscle(name, mass, L0, L0T, Lpath, Ur, allocs):
+    """A muscle with the given unit PCSAs per fiber type: {type name: [unit fractions]}."""
+    m = Muscle(name, mass, L0, L0T, Lpath, Ur)
+    m.alloc = {k: Allocation(float(sum(v)), len(v), [float(x) for x in v], "manual") for k, v in allocs.items()}
+    return m
+
+
+def mdb_with(muscles, ftdb=None, recruitment="natural-discrete"):
+    mdb = MuscleDatabase(ftdb or human_fiber_types(), list(muscles))
+    mdb.recruitment = recruitment
+    return mdb
+
+
+def read_trace(muscle, strategy, protocol):
+    return trace(f"{muscle.replace(' ', '_')}.{strategy}.{protocol}.csv")
+
+
+def trace_files():
+    return sorted(TRACES.glob("*.csv"))
+
+
+@lru_cache(maxsize=None)
 def sample_db():
-    try:
-        import vm_core
-        return vm_core.load(REF / "sample_muscles_original_layout.mat")
-    except Exception:   # database layer unavailable: the tiny reader
-        return read_sample_muscles()
+    return vm_core.load(REF / "sample_muscles_original_layout.mat")
 
 
 @lru_cache(maxsize=None)
@@ -134,20 +63,19 @@ def trace_run(fname, mode):
     return m.f0, r
 
 
+def _default_app_db(name, mass, L0, L0T, Lpath, alloc):
+    """A muscle apportioned by the core's default (rank) rule: alloc {type: (P, N)}."""
+    mdb = mdb_with([Muscle(name, mass, L0, L0T, Lpath, 0.8)])
+    for ft, (P, N) in alloc.items():
+        mdb.set_fraction_units(0, ft, P, N)
+    return mdb
+
+
 def appendix_e_db(n_units=30):
     """Manual Appendix E: human S 60 %, F 40 %, default apportioning (rank rule)."""
-    def default(P, R, N):
-        s = sum(R + i for i in range(1, N + 1))
-        return [P * (R + k) / s for k in range(1, N + 1)]
-    m = make_muscle("AppE", 122.4, 13.8, 4.2, 18.4, 0.8,
-                    {"S": default(0.6, 2, n_units), "F": default(0.4, 3, n_units)})
-    return mdb_with([m])
+    return _default_app_db("AppE", 122.4, 13.8, 4.2, 18.4, {"S": (0.6, n_units), "F": (0.4, n_units)})
 
 
 def appendix_f_db():
-    def default(P, R, N):
-        s = sum(R + i for i in range(1, N + 1))
-        return [P * (R + k) / s for k in range(1, N + 1)]
-    m = make_muscle("AppF", 614.4, 16.3, 17.0, 32.9, 0.8,
-                    {"S": default(0.3, 2, 10), "F": default(0.7, 3, 5)})
-    return mdb_with([m])
+    """Manual Appendix F: human S 30 % in 10 units, F 70 % in 5 units."""
+    return _default_app_db("AppF", 614.4, 16.3, 17.0, 32.9, {"S": (0.3, 10), "F": (0.7, 5)})
