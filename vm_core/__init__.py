@@ -16,7 +16,7 @@ from . import shipped
 
 __version__ = "0.1.0"
 
-_MODEL_NAMES = ("build_model", "load_model", "export_models", "rebuild_models")
+_MODEL_NAMES = ("build_model", "load_model", "export_models", "rebuild_models", "simulate_batch")
 
 
 def __getattr__(name):
