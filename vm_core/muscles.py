@@ -154,22 +154,34 @@ def muscle_pcsa(mass: float, L0: float) -> float:
     return mass / (DENSITY * L0) if L0 > 0 else float("nan")
 
 
-def _softplus(x: float) -> float:
+def softplus(x: float) -> float:
     """ln(exp(x) + 1) without overflow."""
     return x + math.log1p(math.exp(-x)) if x > 0 else math.log1p(math.exp(x))
+
+
+def passive_force(fascicle_length: float, lmax: float, general: GeneralParameters) -> float:
+    """PE1 at V = 0 (F0): c1 k1 ln(exp((L/Lmax - Lr1)/k1) + 1)."""
+    g = general
+    return g.c1 * g.k1 * softplus((fascicle_length / lmax - g.Lr1) / g.k1)
+
+
+def tendon_length_at_force(force_f0: float, general: GeneralParameters) -> float:
+    """Tendon length (L0T) carrying *force_f0*: the inverse of the SE curve,
+    kT ln(exp(F/(cT kT)) - 1) + LrT.  NaN when undefined (F <= 0)."""
+    g = general
+    y = force_f0 / (g.cT * g.kT)
+    if not y > 0:
+        return float("nan")
+    return g.kT * (y + math.log(-math.expm1(-y))) + g.LrT  # stable for large and small y
 
 
 def muscle_lmax(Lpath: float, L0: float, L0T: float, general: GeneralParameters) -> float:
     """Maximal fascicle length in L0: the tendon carries only the passive
     force at Lmax (SPEC 2.1).  NaN when the parameters make it undefined."""
-    g = general
     try:
-        p = g.c1 * g.k1 * _softplus((1 - g.Lr1) / g.k1)
-        y = p / (g.cT * g.kT)
-        if not y > 0 or not L0 > 0:
+        if not L0 > 0:
             return float("nan")
-        # ln(exp(y) - 1), stable for large and small y
-        lse = g.kT * (y + math.log(-math.expm1(-y))) + g.LrT
+        lse = tendon_length_at_force(passive_force(1.0, 1.0, general), general)
         return (Lpath - L0T * lse) / L0
     except (ZeroDivisionError, OverflowError, ValueError):
         return float("nan")

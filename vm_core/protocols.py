@@ -14,8 +14,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from types import SimpleNamespace
 
 import numpy as np
+
+from .muscles import passive_force, tendon_length_at_force
 
 #: protocol key -> label
 PROTOCOLS = {
@@ -91,24 +94,13 @@ def _geometry(model):
     return float(m["L0"]), float(m["L0T"]), g
 
 
-def _softplus(x: float) -> float:
-    return x + math.log1p(math.exp(-x)) if x > 0 else math.log1p(math.exp(x))
-
-
-def tendon_length_at_force(force_f0: float, general) -> float:
-    """Tendon length (in L0T) carrying *force_f0* (inverse of the SE curve)."""
-    g = general
-    y = max(force_f0, 1e-12) / (g["cT"] * g["kT"])
-    return g["kT"] * (y + math.log(-math.expm1(-y))) + g["LrT"]
-
-
 def optimal_length(model, fascicle_length: float = 1.0) -> float:
     """Musculotendon length (m) putting the fascicle at *fascicle_length* L0
     with the tendon stretched by the passive force there."""
     L0, L0T, g = _geometry(model)
-    lmax = model.lmax
-    p = g["c1"] * g["k1"] * _softplus((fascicle_length / lmax - g["Lr1"]) / g["k1"])
-    return (L0 * fascicle_length + L0T * tendon_length_at_force(p, g)) / 100.0
+    general = SimpleNamespace(**g)
+    p = max(passive_force(fascicle_length, model.lmax, general), 1e-12)
+    return (L0 * fascicle_length + L0T * tendon_length_at_force(p, general)) / 100.0
 
 
 def _run(model, name, t, length, activation, frequency=None) -> ProtocolResult:
