@@ -109,25 +109,38 @@ def sigmoid(x):
     return e / (1.0 + e)
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
+def softplus_sigmoid(x):
+    """log(1 + e^x) and 1 / (1 + e^-x) from one exponential."""
+    if x < -700.0:
+        return 0.0, 0.0
+    e = math.exp(-abs(x))
+    if x >= 0.0:
+        return x + math.log1p(e), 1.0 / (1.0 + e)
+    return math.log1p(e), e / (1.0 + e)
+
+
+@njit(cache=True, inline='always')
 def tendon(G, lmt, L):
     """Fse (F0) and dFse/dL for musculotendon length lmt (cm)."""
     lse = (lmt - G[G_L0] * L) / G[G_L0T]
     x = (lse - G[G_LRT]) / G[G_KT]
-    f = G[G_CT] * G[G_KT] * softplus(x)
-    d = -G[G_CT] * sigmoid(x) * G[G_L0] / G[G_L0T]
+    sp, sg = softplus_sigmoid(x)
+    f = G[G_CT] * G[G_KT] * sp
+    d = -G[G_CT] * sg * G[G_L0] / G[G_L0T]
     return f, d
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def pe1(G, L, V):
     x = (L / G[G_LMAX] - G[G_LR1]) / G[G_K1]
-    f = G[G_C1] * G[G_K1] * softplus(x) + G[G_ETA] * V
-    d = G[G_C1] * sigmoid(x) / G[G_LMAX]
+    sp, sg = softplus_sigmoid(x)
+    f = G[G_C1] * G[G_K1] * sp + G[G_ETA] * V
+    d = G[G_C1] * sg / G[G_LMAX]
     return f, d
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def pe2(G, L):
     arg = G[G_K2] * (L - G[G_LR2])
     if arg > 700.0:
@@ -142,7 +155,7 @@ def pe2(G, L):
     return 0.0, 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def clampL(L):
     if L < LCLAMP_LO:
         return LCLAMP_LO, 0.0
@@ -151,7 +164,7 @@ def clampL(L):
     return L, 1.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def flfv(tp, Lc, dLc, V):
     """FL*FV and its derivatives with respect to L and V."""
     beta = tp[T_BETA]
@@ -190,6 +203,43 @@ def flfv(tp, Lc, dLc, V):
         dfvV = (-a * den - num) / (den * den)
         dfvL = -(tp[T_AV1] + 2.0 * tp[T_AV2] * Lc) * V / den * dLc
     return fl * fv, dfl * fv + fl * dfvL, fl * dfvV
+
+
+@njit(cache=True, inline='always')
+def fl_part(tp, Lc, dLc):
+    """FL and dFL/dL (the length-only factor of flfv)."""
+    beta = tp[T_BETA]
+    om = tp[T_OMEGA]
+    rho = tp[T_RHO]
+    lb = Lc ** beta
+    w = (lb - 1.0) / om
+    aw = abs(w)
+    if aw > 0.0:
+        p = aw ** rho
+        fl = math.exp(-p)
+        return fl, -fl * rho * p / aw * (1.0 if w > 0 else -1.0) * beta * lb / Lc / om * dLc
+    return 1.0, 0.0
+
+
+@njit(cache=True, inline='always')
+def fv_part(tp, Lc, dLc, V):
+    """FV, dFV/dL, dFV/dV (as in flfv)."""
+    vmax = tp[T_VMAX]
+    if V <= 0.0:
+        c = tp[T_CV0] + tp[T_CV1] * Lc
+        den = vmax + c * V
+        lim = -1e-3 * abs(vmax)
+        if den > lim:
+            den = lim
+            return (vmax - V) / den, 0.0, -1.0 / den
+        return ((vmax - V) / den, -(vmax - V) * tp[T_CV1] * V / (den * den) * dLc,
+                (-den - (vmax - V) * c) / (den * den))
+    bv = tp[T_BV]
+    a = tp[T_AV0] + tp[T_AV1] * Lc + tp[T_AV2] * Lc * Lc
+    num = bv - a * V
+    den = bv + V
+    return (num / den, -(tp[T_AV1] + 2.0 * tp[T_AV2] * Lc) * V / den * dLc,
+            (-a * den - num) / (den * den))
 
 
 @njit(cache=True)
@@ -627,77 +677,172 @@ def unit_tf(tp, strat, fint, feff, fenv, Lc, af, uon):
     return Tf
 
 
+@njit(cache=True, inline='always')
+def af_from_x(x, nf):
+    """Af = 1 - exp(-x^nf) for x > 0; returns Af, 1 - Af, q = x^nf, log x
+    (one log and one exp or expm1: the smaller of Af and 1 - Af is computed
+    directly, the other as its complement)."""
+    lz = math.log(x)
+    arg = nf * lz
+    if arg > 700.0:
+        arg = 700.0
+    q = math.exp(arg)
+    if q < 0.6931471805599453:
+        af = -math.expm1(-q)
+        om = 1.0 - af
+    else:
+        om = math.exp(-q)
+        af = 1.0 - om
+    return af, om, q, lz
+
+
+@njit(cache=True, inline='always')
+def type_nf(tp, Lx):
+    nf = tp[T_NF0] + tp[T_NF1] * (1.0 / Lx - 1.0)
+    if nf < NF_MIN:
+        return NF_MIN, 0.0
+    return nf, -tp[T_NF1] / (Lx * Lx)
+
+
+# layout of the work array AC (see work_size): [0, 2 nt) aggregates A,
+# then 3 entries per unit: Af, 1 - Af, dAf/dL at the middle of the step,
+# then 2 per fiber type: FL and dFL/dL at Lref (the (L, V) solve takes FL
+# linear in L - Lref over a step)
 @njit(cache=True)
-def units_advance(h, L, V, ua, ub, fst, y, G, TP, UT, UP, UTHR, AC, use_cache):
+def work_size(nt, nu):
+    return 4 * nt + 3 * nu
+
+
+@njit(cache=True)
+def units_advance(h, L, V, ua, ub, fst, y, G, TP, UT, UP, UTHR, AC, use_cache, Lref):
     """Advance Y, Ueff and every unit's filters over h with (L, V) frozen,
     the activation going linearly from ua to ub (recruitment thresholds are
-    located exactly), and the time constants frozen (exact solutions)."""
+    located exactly), and the time constants frozen (exact solutions).
+    use_cache: Af of each unit is taken from AC (computed by ``aggregates``
+    at the same unit state, at fascicle length Lref; linear in L - Lref)."""
     strat = int(G[G_STRAT])
     nt = TP.shape[0]
     nu = UT.shape[0]
     base = 3 + nt
+    off = 2 * nt
     Lc, dLc = clampL(L)
     um = 0.5 * (ua + ub)
     su = (ub - ua) / h
+    dl = L - Lref
+    bc = strat == S_BC
+    fes = strat == S_FES
     if strat == S_NC:
         Ueff = y[2]
         TU = 0.03 if um >= Ueff else 0.15
         sT = su * TU
         d = Ueff - (ua - sT)
         y[2] = d * math.exp(-h / TU) + ub - sT
+    icur = -1
+    tp = TP[0]
+    hs = False
+    Yu = 1.0
+    tfr = 0.0
+    tf2 = 0.0
+    tf3 = 0.0
+    tf4 = 0.0
+    nf_t = 1.0
+    inv_t = 1.0
+    eS = 1.0
+    aS1 = 0.0
+    aS2 = 0.0
+    eL = 0.0
+    fmin = 0.0
+    fdel = 0.0
+    fenv_fes = 0.0
+    uon = 1.0 if um > 0.0 else 0.0
     for j in range(nu):
         i = UT[j]
-        tp = TP[i]
+        if i != icur:
+            icur = i
+            tp = TP[i]
+            hs = tp[T_HASSAG] > 0.5
+            Yu = y[3 + i] if tp[T_HASYIELD] > 0.5 else 1.0
+            tfr = tp[T_TF1] * Lc * Lc
+            tf2 = tp[T_TF2]
+            tf3 = tp[T_TF3] / Lc
+            tf4 = tp[T_TF4] / Lc
+            nf_t, dnf_ = type_nf(tp, Lc)
+            inv_t = 1.0 / (tp[T_AF] * nf_t)
+            eS = math.exp(-h / tp[T_TS]) if hs else 1.0
+            aS1 = tp[T_AS1]
+            aS2 = tp[T_AS2]
+            eL = 2.0 * h / tp[T_TL]
+            fmin = tp[T_FMIN]
+            fdel = tp[T_FMAX] - tp[T_FMIN]
+            if fes:
+                fenv_fes = fst / tp[T_F05]
+                if fenv_fes < 0.0:
+                    fenv_fes = 0.0
         k = base + 4 * j
         fint = y[k]
         feff = y[k + 1]
         S = y[k + 2]
-        Leff = y[k + 3]
-        hs = tp[T_HASSAG] > 0.5
-        Su = S if hs else 1.0
-        Yu = y[3 + i] if tp[T_HASYIELD] > 0.5 else 1.0
-        if strat == S_BC:
-            Lx = Leff if Leff > LCLAMP_LO else LCLAMP_LO
-        else:
-            Lx = Lc
-        if strat == S_FES:
-            fenv = fst / tp[T_F05]
-            if fenv < 0.0:
-                fenv = 0.0
-            af = 0.0   # not needed: FES fall time uses U > 0, no effective length
-            om = 1.0
-            Tf = unit_tf(tp, strat, fint, feff, fenv, Lc, af, 1.0 if um > 0.0 else 0.0)
+        thr = UTHR[j]
+        om = 1.0
+        if fes:
+            fenv = fenv_fes
+            if fint - feff >= 0.0:
+                Tf = tfr + tf2 * fenv
+            else:
+                Tf = (tp[T_TF3] + tp[T_TF4] * uon) / Lc
+            if Tf < TF_MIN:
+                Tf = TF_MIN
             fi, fe = cascade(fint, feff, ua, su, Tf, h)
+        elif fint == 0.0 and feff == 0.0 and (thr >= 1.0 or (ua < thr and ub < thr)):
+            # at rest and not recruited over the step: f_int = f_eff = 0 stay 0
+            fi = 0.0
+            fe = 0.0
+            fenv = 0.0
         else:
             if use_cache:
-                # Brown & Cheng right after the (L, V) solve: the state Af
-                # depends on is the one the aggregates were computed at
-                af = AC[2 * nt + 2 * j]
-                om = AC[2 * nt + 2 * j + 1]
-            elif strat == S_BC or fint - feff < 0.0:
-                af, om, a1, a2, a3, a4 = activation_af(tp, feff, Su, Yu, Lx, 0.0)
+                af = AC[off + 3 * j]
+                om = AC[off + 3 * j + 1]
+                if not bc:
+                    af += AC[off + 3 * j + 2] * dl
+            elif bc or fint - feff < 0.0:
+                Su = S if hs else 1.0
+                if feff <= 0.0 or Su <= 0.0 or Yu <= 0.0:
+                    af = 0.0
+                else:
+                    if bc:
+                        Leff = y[k + 3]
+                        Lx = Leff if Leff > LCLAMP_LO else LCLAMP_LO
+                        nfu, dn = type_nf(tp, Lx)
+                        x = Yu * Su * feff / (tp[T_AF] * nfu)
+                    else:
+                        nfu = nf_t
+                        x = Yu * Su * feff * inv_t
+                    af, om, q, lz = af_from_x(x, nfu)
             else:
                 af = 0.0   # only the fall branch and the effective length need Af
-                om = 1.0
-            thr = UTHR[j]
+            tfall = tf3 + tf4 * af
             if thr >= 1.0:
                 fenv = 0.0
-                Tf = unit_tf(tp, strat, fint, feff, 0.0, Lc, af, 0.0)
+                Tf = tfr if fint - feff >= 0.0 else tfall
+                if Tf < TF_MIN:
+                    Tf = TF_MIN
                 fi, fe = cascade(fint, feff, 0.0, 0.0, Tf, h)
             else:
-                kk = (tp[T_FMAX] - tp[T_FMIN]) / (1.0 - thr)
+                kk = fdel / (1.0 - thr)
                 aon = ua >= thr
                 bon = ub >= thr
                 if aon == bon:
                     if aon:
-                        g0 = tp[T_FMIN] + kk * (ua - thr)
+                        g0 = fmin + kk * (ua - thr)
                         sl = kk * su
                         fenv = g0 + 0.5 * sl * h
                     else:
                         g0 = 0.0
                         sl = 0.0
                         fenv = 0.0
-                    Tf = unit_tf(tp, strat, fint, feff, fenv, Lc, af, 0.0)
+                    Tf = tfr + tf2 * fenv if fint - feff >= 0.0 else tfall
+                    if Tf < TF_MIN:
+                        Tf = TF_MIN
                     fi, fe = cascade(fint, feff, g0, sl, Tf, h)
                 else:
                     ts = (thr - ua) / (ub - ua) * h
@@ -708,37 +853,76 @@ def units_advance(h, L, V, ua, ub, fst, y, G, TP, UT, UP, UTHR, AC, use_cache):
                     fi = fint
                     fe = feff
                     sl = kk * su
+                    Su = S if hs else 1.0
                     # piece 1 [0, ts], piece 2 [ts, h]
                     if aon:
-                        g0 = tp[T_FMIN] + kk * (ua - thr)
+                        g0 = fmin + kk * (ua - thr)
                         fenv = g0 + 0.5 * sl * ts
-                        Tf = unit_tf(tp, strat, fi, fe, fenv, Lc, af, 0.0)
+                        Tf = tfr + tf2 * fenv if fi - fe >= 0.0 else tfall
+                        if Tf < TF_MIN:
+                            Tf = TF_MIN
                         fi, fe = cascade(fi, fe, g0, sl, Tf, ts)
-                        af2, om, a1, a2, a3, a4 = activation_af(tp, fe, Su, Yu, Lx, 0.0)
-                        Tf = unit_tf(tp, strat, fi, fe, 0.0, Lc, af2, 0.0)
+                        af2 = 0.0
+                        if bc or fi - fe < 0.0:
+                            om = 1.0
+                            if fe > 0.0 and Su > 0.0 and Yu > 0.0:
+                                if bc:
+                                    Leff = y[k + 3]
+                                    Lx = Leff if Leff > LCLAMP_LO else LCLAMP_LO
+                                    nfu, dn = type_nf(tp, Lx)
+                                    x = Yu * Su * fe / (tp[T_AF] * nfu)
+                                else:
+                                    nfu = nf_t
+                                    x = Yu * Su * fe * inv_t
+                                af2, om, q, lz = af_from_x(x, nfu)
+                        if fi - fe >= 0.0:
+                            Tf = tfr
+                        else:
+                            Tf = tf3 + tf4 * af2
+                        if Tf < TF_MIN:
+                            Tf = TF_MIN
                         fi, fe = cascade(fi, fe, 0.0, 0.0, Tf, h - ts)
                     else:
-                        Tf = unit_tf(tp, strat, fi, fe, 0.0, Lc, af, 0.0)
+                        Tf = tfr if fi - fe >= 0.0 else tfall
+                        if Tf < TF_MIN:
+                            Tf = TF_MIN
                         fi, fe = cascade(fi, fe, 0.0, 0.0, Tf, ts)
-                        af2, om, a1, a2, a3, a4 = activation_af(tp, fe, Su, Yu, Lx, 0.0)
-                        g0 = tp[T_FMIN]
+                        g0 = fmin
                         fenv = g0 + 0.5 * sl * (h - ts)
-                        Tf = unit_tf(tp, strat, fi, fe, fenv, Lc, af2, 0.0)
+                        af2 = 0.0
+                        if bc or fi - fe < 0.0:
+                            om = 1.0
+                            if fe > 0.0 and Su > 0.0 and Yu > 0.0:
+                                if bc:
+                                    Leff = y[k + 3]
+                                    Lx = Leff if Leff > LCLAMP_LO else LCLAMP_LO
+                                    nfu, dn = type_nf(tp, Lx)
+                                    x = Yu * Su * fe / (tp[T_AF] * nfu)
+                                else:
+                                    nfu = nf_t
+                                    x = Yu * Su * fe * inv_t
+                                af2, om, q, lz = af_from_x(x, nfu)
+                        if fi - fe >= 0.0:
+                            Tf = tfr + tf2 * fenv
+                        else:
+                            Tf = tf3 + tf4 * af2
+                        if Tf < TF_MIN:
+                            Tf = TF_MIN
                         fi, fe = cascade(fi, fe, g0, sl, Tf, h - ts)
                     fenv = envelope(tp, thr, um)
         y[k] = fi
         y[k + 1] = fe
         if hs:
-            if strat == S_FES:
+            if fes:
                 on = fenv > 0.1
             else:
                 on = feff >= 0.1
-            aS = tp[T_AS2] if on else tp[T_AS1]
-            y[k + 2] = aS + (S - aS) * math.exp(-h / tp[T_TS])
-        if strat == S_BC:
+            aS = aS2 if on else aS1
+            y[k + 2] = aS + (S - aS) * eS
+        if bc:
+            Leff = y[k + 3]
             e = L - Leff
-            tau = tp[T_TL] * max(om, U_OFF)
-            y[k + 3] = L - e / math.sqrt(1.0 + 2.0 * e * e * h / tau)
+            y[k + 3] = L - e / math.sqrt(1.0 + e * e * eL / max(om, U_OFF))
     for i in range(nt):
         tp = TP[i]
         if tp[T_HASYIELD] > 0.5:
@@ -753,22 +937,33 @@ def aggregates(L, V, um, fst, y, G, TP, UT, UP, UTHR, A, dA, C, dC):
     discrete / continuous: Fce = Fpe1 + sum_i a_i (Fpe2 + FLFV_i)
     FES: Fce = sum_i a_i FLFV_i + max(0, Fpe1 + Fpe2 sum_i c_i)
     a_i = A[i] + dA[i] (L - Lref) + A[nt + i] tau,  c_i likewise with C, dC.
+    Each unit's Af, 1 - Af and dAf/dL are left in A[2 nt + 3 j + 0..2].
     """
     strat = int(G[G_STRAT])
     nt = TP.shape[0]
     nu = UT.shape[0]
     base = 3 + nt
+    off = 2 * nt
+    bc = strat == S_BC
+    fes = strat == S_FES
+    nc = strat == S_NC
     Lc, dLc = clampL(L)
     for i in range(2 * nt):
         A[i] = 0.0
         dA[i] = 0.0
         C[i] = 0.0
         dC[i] = 0.0
+    ofl = off + 3 * nu
+    for i in range(nt):
+        fl, dfl = fl_part(TP[i], Lc, dLc)
+        A[ofl + 2 * i] = fl
+        A[ofl + 2 * i + 1] = dfl
     Ueff = y[2]
     D = 0.0
     nrec = 0
     dUe = 0.0
-    if strat == S_NC:
+    dD = 0.0
+    if nc:
         for j in range(nu):
             if Ueff >= UTHR[j]:
                 D += Ueff - UTHR[j]
@@ -779,72 +974,113 @@ def aggregates(L, V, um, fst, y, G, TP, UT, UP, UTHR, A, dA, C, dC):
             dD = 0.0
         TU = 0.03 if um >= Ueff else 0.15
         dUe = (um - Ueff) / TU
+    icur = -1
+    tp = TP[0]
+    hs = False
+    hy = False
+    Yu = 1.0
+    dY = 0.0
+    tfr = 0.0
+    tf2 = 0.0
+    tf3 = 0.0
+    tf4 = 0.0
+    nf_t = 1.0
+    dnf_t = 0.0
+    inv_t = 1.0
+    fenv_fes = 0.0
+    uon = 1.0 if um > 0.0 else 0.0
     for j in range(nu):
         i = UT[j]
-        tp = TP[i]
+        if i != icur:
+            icur = i
+            tp = TP[i]
+            hs = tp[T_HASSAG] > 0.5
+            hy = tp[T_HASYIELD] > 0.5
+            Yu = y[3 + i] if hy else 1.0
+            dY = 0.0
+            if hy:
+                yt = 1.0 - tp[T_CY] * (1.0 - math.exp(-abs(V) / tp[T_VY]))
+                dY = (yt - y[3 + i]) / tp[T_TY]
+            tfr = tp[T_TF1] * Lc * Lc
+            tf2 = tp[T_TF2]
+            tf3 = tp[T_TF3] / Lc
+            tf4 = tp[T_TF4] / Lc
+            nf_t, dnf_t = type_nf(tp, Lc)
+            dnf_t *= dLc
+            inv_t = 1.0 / (tp[T_AF] * nf_t)
+            if fes:
+                fenv_fes = fst / tp[T_F05]
+                if fenv_fes < 0.0:
+                    fenv_fes = 0.0
         k = base + 4 * j
         fint = y[k]
         feff = y[k + 1]
         S = y[k + 2]
-        hs = tp[T_HASSAG] > 0.5
-        hy = tp[T_HASYIELD] > 0.5
         Su = S if hs else 1.0
-        Yu = y[3 + i] if hy else 1.0
-        if strat == S_FES:
-            fenv = fst / tp[T_F05]
-            if fenv < 0.0:
-                fenv = 0.0
+        if fes:
+            fenv = fenv_fes
             fa = fenv
-            Lx = Lc
-            dLx = dLc
         else:
-            fenv = envelope(tp, UTHR[j], um)
             fa = feff
-            if strat == S_BC:
-                Leff = y[k + 3]
-                Lx = Leff if Leff > LCLAMP_LO else LCLAMP_LO
-                dLx = 0.0
-            else:
-                Lx = Lc
-                dLx = dLc
-        if strat == S_NC and Ueff < UTHR[j]:
-            A[2 * nt + 2 * j] = 0.0
-            A[2 * nt + 2 * j + 1] = 1.0
+        if fa <= 0.0 or Su <= 0.0 or Yu <= 0.0:
+            # Af = 0 and all its derivatives vanish: no contribution
+            A[off + 3 * j] = 0.0
+            A[off + 3 * j + 1] = 1.0
+            A[off + 3 * j + 2] = 0.0
             continue
-        af, om, a_fe, a_S, a_Y, aL = activation_af(tp, fa, Su, Yu, Lx, dLx)
-        A[2 * nt + 2 * j] = af
-        A[2 * nt + 2 * j + 1] = om
+        if bc:
+            Leff = y[k + 3]
+            Lx = Leff if Leff > LCLAMP_LO else LCLAMP_LO
+            nfu, dn = type_nf(tp, Lx)
+            x = Yu * Su * fa / (tp[T_AF] * nfu)
+            dnfu = 0.0
+        else:
+            nfu = nf_t
+            dnfu = dnf_t
+            x = Yu * Su * fa * inv_t
+        af, om, q, lz = af_from_x(x, nfu)
+        dq_common = om * nfu * q
+        aL = om * q * (lz - 1.0) * dnfu
+        A[off + 3 * j] = af
+        A[off + 3 * j + 1] = om
+        A[off + 3 * j + 2] = aL
+        if nc and Ueff < UTHR[j]:
+            continue
         # rates of the unit states at y
-        Tf = unit_tf(tp, strat, fint, feff, fenv, Lc, af, 1.0 if um > 0.0 else 0.0)
+        if fint - feff >= 0.0:
+            if fes:
+                fenv = fenv_fes
+            else:
+                fenv = envelope(tp, UTHR[j], um)
+            Tf = tfr + tf2 * fenv
+        elif fes:
+            Tf = (tp[T_TF3] + tp[T_TF4] * uon) / Lc
+        else:
+            Tf = tf3 + tf4 * af
+        if Tf < TF_MIN:
+            Tf = TF_MIN
         dfe = (fint - feff) / Tf
-        dS = 0.0
+        dsy = 0.0
         if hs:
-            if strat == S_FES:
-                on = fenv > 0.1
+            if fes:
+                on = fenv_fes > 0.1
             else:
                 on = feff >= 0.1
             aS = tp[T_AS2] if on else tp[T_AS1]
-            dS = (aS - S) / tp[T_TS]
-        dY = 0.0
+            dsy = dq_common / S * (aS - S) / tp[T_TS]
         if hy:
-            yt = 1.0 - tp[T_CY] * (1.0 - math.exp(-abs(V) / tp[T_VY]))
-            dY = (yt - y[3 + i]) / tp[T_TY]
-        if not hs:
-            a_S = 0.0
-        if not hy:
-            a_Y = 0.0
+            dsy += dq_common / Yu * dY
         p = UP[j]
-        if strat == S_FES:
+        if fes:
             A[i] += feff * p * af
             dA[i] += feff * p * aL
             C[i] += p * af
             dC[i] += p * aL
-            dsy = a_S * dS + a_Y * dY
             A[nt + i] += p * (dfe * af + feff * dsy)
             C[nt + i] += p * dsy
         else:
-            daf = a_fe * dfe + a_S * dS + a_Y * dY
-            if strat == S_NC:
+            daf = dq_common / feff * dfe + dsy
+            if nc:
                 w = Ueff * (Ueff - UTHR[j]) / D
                 dw = ((Ueff - UTHR[j]) / D + Ueff * (1.0 / D - (Ueff - UTHR[j]) * dD / (D * D))) * dUe
                 A[i] += w * af
@@ -856,11 +1092,13 @@ def aggregates(L, V, um, fst, y, G, TP, UT, UP, UTHR, A, dA, C, dC):
                 A[nt + i] += daf * p
 
 
-@njit(cache=True)
+
+@njit(cache=True, inline='always')
 def lv_force(L, V, Lref, tau, G, TP, A, dA, C, dC, fes):
     """CE force and derivatives in (L, V) with the unit aggregates frozen
     (linear in L - Lref and in time tau)."""
     nt = TP.shape[0]
+    ofl = A.shape[0] - 2 * nt
     Lc, dLc = clampL(L)
     fp1, dfp1 = pe1(G, L, V)
     fp2, dfp2 = pe2(G, L)
@@ -873,7 +1111,12 @@ def lv_force(L, V, Lref, tau, G, TP, A, dA, C, dC, fes):
             a = A[i] + dA[i] * dl + A[nt + i] * tau
             if a == 0.0 and dA[i] == 0.0:
                 continue
-            g, gL, gV = flfv(TP[i], Lc, dLc, V)
+            dfl = A[ofl + 2 * i + 1]
+            fl = A[ofl + 2 * i] + dfl * dl
+            fv, fvL, fvV = fv_part(TP[i], Lc, dLc, V)
+            g = fl * fv
+            gL = dfl * fv + fl * fvL
+            gV = fl * fvV
             f += a * (fp2 + g)
             fL += dA[i] * (fp2 + g) + a * (dfp2 + gL)
             fV += a * gV
@@ -889,7 +1132,12 @@ def lv_force(L, V, Lref, tau, G, TP, A, dA, C, dC, fes):
             dcsum += dC[i]
             if a == 0.0 and dA[i] == 0.0:
                 continue
-            g, gL, gV = flfv(TP[i], Lc, dLc, V)
+            dfl = A[ofl + 2 * i + 1]
+            fl = A[ofl + 2 * i] + dfl * dl
+            fv, fvL, fvV = fv_part(TP[i], Lc, dLc, V)
+            g = fl * fv
+            gL = dfl * fv + fl * fvL
+            gV = fl * fvV
             f += a * g
             fL += dA[i] * g + a * gL
             fV += a * gV
@@ -925,12 +1173,14 @@ def lv_stage(h, gam, L0s, V0s, kL, kV, t_lmt, tau, Lg, Vg, Lref, G, TP, A, dA, C
         dV = (j11 * r2 - j21 * r1) / det
         L -= dL
         V -= dV
-        if abs(dL) < 1e-13 * (1.0 + abs(L)) and abs(dV) < 1e-11 * (1.0 + abs(V)):
+        if abs(dL) < NEWTON_TOL_L * (1.0 + abs(L)) and abs(dV) < NEWTON_TOL_V * (1.0 + abs(V)):
             break
     # the stage derivative from the stage equation itself (no extra evaluation)
     return L, V, (V - V0s - kV) / hg
 
 
+NEWTON_TOL_L = 1e-9
+NEWTON_TOL_V = 1e-7
 GAMMA = 1.0 - 1.0 / math.sqrt(2.0)
 NLV = 1
 
@@ -942,7 +1192,7 @@ def fast_step(h, lmt0, lmt1, u0, u1, f0, f1, y, G, TP, UT, UP, UTHR, A, dA, C, d
     # half step of the unit filters, (L, V) frozen at the start
     uh = 0.5 * (u0 + u1)
     fm = f0 + 0.25 * (f1 - f0)
-    units_advance(0.5 * h, y[0], y[1], u0, uh, fm, y, G, TP, UT, UP, UTHR, A, False)
+    units_advance(0.5 * h, y[0], y[1], u0, uh, fm, y, G, TP, UT, UP, UTHR, A, False, y[0])
     # (L, V) by SDIRK2 (NLV substeps), the unit aggregates taken at the middle
     # of the step and varied linearly in time
     Lref = y[0]
@@ -964,7 +1214,9 @@ def fast_step(h, lmt0, lmt1, u0, u1, f0, f1, y, G, TP, UT, UP, UTHR, A, dA, C, d
                               dC, fes)
         kL = hh * (1.0 - g) * V1
         kV = hh * (1.0 - g) * a1
-        L2, V2, a2 = lv_stage(hh, g, Ln, Vn, kL, kV, lb, tb, L1, V1, Lref, G, TP, A, dA, C,
+        hg = hh * g
+        L2, V2, a2 = lv_stage(hh, g, Ln, Vn, kL, kV, lb, tb, Ln + kL + hg * V1,
+                              Vn + kV + hg * a1, Lref, G, TP, A, dA, C,
                               dC, fes)
         Ln = L2
         Vn = V2
@@ -972,7 +1224,7 @@ def fast_step(h, lmt0, lmt1, u0, u1, f0, f1, y, G, TP, UT, UP, UTHR, A, dA, C, d
     y[1] = Vn
     # second half step of the unit filters, (L, V) at the end
     fm = f0 + 0.75 * (f1 - f0)
-    units_advance(0.5 * h, y[0], y[1], uh, u1, fm, y, G, TP, UT, UP, UTHR, A, strat == S_BC)
+    units_advance(0.5 * h, y[0], y[1], uh, u1, fm, y, G, TP, UT, UP, UTHR, A, True, Lref)
 
 
 @njit(cache=True)
@@ -1030,7 +1282,7 @@ def fast_run(tg, lg, ug, fg, y, G, TP, UT, UP, UTHR, hmax, out_f, out_L, out_V, 
     """Integrate over the sample grid; y holds the state at tg[0] on entry and
     the state at tg[-1] on exit. Outputs Fse (F0), L, V at each sample."""
     nt = TP.shape[0]
-    A = np.zeros(2 * nt + 2 * UT.shape[0])
+    A = np.zeros(work_size(nt, UT.shape[0]))
     dA = np.zeros(2 * nt)
     C = np.zeros(2 * nt)
     dC = np.zeros(2 * nt)

@@ -103,7 +103,7 @@ class Model:
         self.atol = atol
         self.method = method
         self.G, self.TP, self.UT, self.UP, self.UTHR = spec.arrays()
-        self._A = np.zeros(2 * self.TP.shape[0] + 2 * self.UT.shape[0])
+        self._A = np.zeros(K.work_size(self.TP.shape[0], self.UT.shape[0]))
         self._dA = np.zeros(2 * self.TP.shape[0])
         self._C = np.zeros(2 * self.TP.shape[0])
         self._dC = np.zeros(2 * self.TP.shape[0])
