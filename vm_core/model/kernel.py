@@ -1183,6 +1183,7 @@ NEWTON_TOL_L = 1e-9
 NEWTON_TOL_V = 1e-7
 GAMMA = 1.0 - 1.0 / math.sqrt(2.0)
 NLV = 1
+NLV_DISCRETE = 2
 
 
 @njit(cache=True)
@@ -1200,7 +1201,7 @@ def fast_step(h, lmt0, lmt1, u0, u1, f0, f1, y, G, TP, UT, UP, UTHR, A, dA, C, d
     strat = int(G[G_STRAT])
     fes = strat == S_FES
     # discrete strategies: two (L, V) substeps (cheap beside the units' cost)
-    nlv = 2 if (strat == S_BC or strat == S_ND) else NLV
+    nlv = NLV_DISCRETE if (strat == S_BC or strat == S_ND) else NLV
     Ln = y[0]
     Vn = y[1]
     g = GAMMA
