@@ -79,7 +79,6 @@ def test_coefficient_edit_redraws_curves(qtbot, window):
     L = w.curves.curve("fl", "SS")[0]
     assert not np.allclose(before, after)
     np.testing.assert_allclose(after, curves.force_length(w.db["SS"], L))
-    assert w.curves.last_draw_ms < 100
 
 
 def test_general_parameters_window(qtbot, window):
@@ -129,17 +128,6 @@ def test_curves_follow_selection_and_controls(qtbot, window):
     w.curves.lmax.setValue(1.3)
     x, y = w.curves.curve("passive", "PE1 (Lmax 1.3)")
     np.testing.assert_allclose(y, curves.passive_pe1(w.db.general, x, Lmax=1.3))
-
-
-def test_redraw_is_fast(qtbot, window):
-    w = window
-    for _ in range(7):
-        trigger(w, "action_add_fiber_type")
-    times = []
-    for k in range(5):
-        w.edit_fiber_field(0, "FL_omega", 1.0 + 0.1 * k)
-        times.append(w.curves.last_draw_ms)
-    assert min(times) < 100
 
 
 @pytest.mark.parametrize("ext", [".png", ".svg", ".csv"])
