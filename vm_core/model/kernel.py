@@ -1179,8 +1179,8 @@ def lv_stage(h, gam, L0s, V0s, kL, kV, t_lmt, tau, Lg, Vg, Lref, G, TP, A, dA, C
     return L, V, (V - V0s - kV) / hg
 
 
-NEWTON_TOL_L = 1e-9
-NEWTON_TOL_V = 1e-7
+NEWTON_TOL_L = 1e-7
+NEWTON_TOL_V = 1e-5
 GAMMA = 1.0 - 1.0 / math.sqrt(2.0)
 NLV = 1
 NLV_DISCRETE = 2
