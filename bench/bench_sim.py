@@ -62,16 +62,14 @@ def main():
     nc = build_model(mdb, "AppE", recruitment="natural-continuous")
     ms = [nc] * 1000
     simulate_batch(ms[:2], t, lmt, u)
-    t0 = time.perf_counter()
-    simulate_batch(ms, t, lmt, u)
-    tb = time.perf_counter() - t0
+    tb = best(lambda: simulate_batch(ms, t, lmt, u), 3)
     print(f"batch: 1000 natural-continuous muscles x 2 s: {tb:.2f} s "
           f"({os.cpu_count()} cores)")
     nd = build_model(mdb, "AppE", recruitment="natural-discrete")
     ms = [nd] * 40
     simulate_batch(ms[:2], t, lmt, u, threads=1)
-    t1 = best(lambda: simulate_batch(ms, t, lmt, u, threads=1), 2)
-    t2 = best(lambda: simulate_batch(ms, t, lmt, u, threads=2), 2)
+    t1 = best(lambda: simulate_batch(ms, t, lmt, u, threads=1), 3)
+    t2 = best(lambda: simulate_batch(ms, t, lmt, u, threads=2), 3)
     print(f"batch natural-discrete, 40 muscles: 1 thread {t1:.2f} s, 2 threads {t2:.2f} s, "
           f"speed-up {t1 / t2:.2f}x")
     # fresh process, compilation cached

@@ -1182,30 +1182,19 @@ def lv_stage(h, gam, L0s, V0s, kL, kV, t_lmt, tau, Lg, Vg, Lref, G, TP, A, dA, C
 NEWTON_TOL_L = 1e-7
 NEWTON_TOL_V = 1e-5
 GAMMA = 1.0 - 1.0 / math.sqrt(2.0)
-NLV = 1
-NLV_DISCRETE = 2
+# discrete strategies: when the two stages' velocities differ by more than
+# this (L0/s), the (L, V) step is redone as two substeps (measured: always one
+# substep gives 1.1e-3 F0 on the 50-unit test, always two 6.4e-4, this 6.3e-4)
+LV_DV_TOL = 1e-2
 
 
 @njit(cache=True)
-def fast_step(h, lmt0, lmt1, u0, u1, f0, f1, y, G, TP, UT, UP, UTHR, A, dA, C, dC):
-    """One internal step of length h; inputs go linearly from (lmt0, u0, f0)
-    to (lmt1, u1, f1). y is updated in place."""
-    # half step of the unit filters, (L, V) frozen at the start
-    uh = 0.5 * (u0 + u1)
-    fm = f0 + 0.25 * (f1 - f0)
-    units_advance(0.5 * h, y[0], y[1], u0, uh, fm, y, G, TP, UT, UP, UTHR, A, False, y[0])
-    # (L, V) by SDIRK2 (NLV substeps), the unit aggregates taken at the middle
-    # of the step and varied linearly in time
-    Lref = y[0]
-    aggregates(Lref, y[1], uh, 0.5 * (f0 + f1), y, G, TP, UT, UP, UTHR, A, dA, C, dC)
-    strat = int(G[G_STRAT])
-    fes = strat == S_FES
-    # discrete strategies: two (L, V) substeps (cheap beside the units' cost)
-    nlv = NLV_DISCRETE if (strat == S_BC or strat == S_ND) else NLV
-    Ln = y[0]
-    Vn = y[1]
+def lv_sdirk(h, nlv, Ln, Vn, lmt0, lmt1, Lref, G, TP, A, dA, C, dC, fes):
+    """(L, V) over h by nlv SDIRK2 substeps; also returns max |V2 - V1| over
+    the substeps (the stage velocities' spread, an error indicator)."""
     g = GAMMA
     hh = h / nlv
+    dv = 0.0
     for sub in range(nlv):
         la = lmt0 + (lmt1 - lmt0) * (sub + g) / nlv
         lb = lmt0 + (lmt1 - lmt0) * (sub + 1.0) / nlv
@@ -1217,10 +1206,32 @@ def fast_step(h, lmt0, lmt1, u0, u1, f0, f1, y, G, TP, UT, UP, UTHR, A, dA, C, d
         kV = hh * (1.0 - g) * a1
         hg = hh * g
         L2, V2, a2 = lv_stage(hh, g, Ln, Vn, kL, kV, lb, tb, Ln + kL + hg * V1,
-                              Vn + kV + hg * a1, Lref, G, TP, A, dA, C,
-                              dC, fes)
+                              Vn + kV + hg * a1, Lref, G, TP, A, dA, C, dC, fes)
+        dv = max(dv, abs(V2 - V1))
         Ln = L2
         Vn = V2
+    return Ln, Vn, dv
+
+
+@njit(cache=True)
+def fast_step(h, lmt0, lmt1, u0, u1, f0, f1, y, G, TP, UT, UP, UTHR, A, dA, C, dC):
+    """One internal step of length h; inputs go linearly from (lmt0, u0, f0)
+    to (lmt1, u1, f1). y is updated in place."""
+    # half step of the unit filters, (L, V) frozen at the start
+    uh = 0.5 * (u0 + u1)
+    fm = f0 + 0.25 * (f1 - f0)
+    units_advance(0.5 * h, y[0], y[1], u0, uh, fm, y, G, TP, UT, UP, UTHR, A, False, y[0])
+    # (L, V) by SDIRK2, the unit aggregates taken at the middle of the step
+    # and varied linearly in time
+    Lref = y[0]
+    aggregates(Lref, y[1], uh, 0.5 * (f0 + f1), y, G, TP, UT, UP, UTHR, A, dA, C, dC)
+    strat = int(G[G_STRAT])
+    fes = strat == S_FES
+    discrete = strat == S_BC or strat == S_ND
+    Ln, Vn, dv = lv_sdirk(h, 1, y[0], y[1], lmt0, lmt1, Lref, G, TP, A, dA, C, dC, fes)
+    if discrete and dv > LV_DV_TOL:
+        # a fast change of velocity: redo with two (L, V) substeps
+        Ln, Vn, dv = lv_sdirk(h, 2, y[0], y[1], lmt0, lmt1, Lref, G, TP, A, dA, C, dC, fes)
     y[0] = Ln
     y[1] = Vn
     # second half step of the unit filters, (L, V) at the end
