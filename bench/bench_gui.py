@@ -13,23 +13,13 @@ import time
 from pathlib import Path
 
 os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
+from benchutil import ROOT, best  # noqa: E402  (puts the repository on sys.path)
 
 import numpy as np  # noqa: E402
 from PySide6.QtWidgets import QApplication  # noqa: E402
 
 import vm_core  # noqa: E402
 from vm_core import curves, protocols, shipped  # noqa: E402
-
-
-def best(fn, repeat=7):
-    ts = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        ts.append(time.perf_counter() - t0)
-    return min(ts)
 
 
 def fibertypes():
@@ -58,7 +48,7 @@ def fibertypes():
         w.edit_fiber_field(0, "FL_omega", 1.2 + 0.01 * (k[0] % 5))
         QApplication.processEvents()
 
-    base, full = best(evaluate), best(edit)
+    base, full = best(evaluate, 7), best(edit, 7)
     print(f"vm-fibertypes redraw after an edit: {full * 1e3:7.2f} ms   "
           f"(curve evaluation alone {base * 1e3:.2f} ms, ratio {full / base:.1f}x)")
     w.undo_stack.setClean()
@@ -88,7 +78,7 @@ def muscles():
         protocols.run(vm_core.build_model(w.mdb, "Song App E"), w.preview.protocol.currentData())
 
     edit()
-    base, full = best(core_only), best(edit)
+    base, full = best(core_only, 7), best(edit, 7)
     print(f"vm-muscles preview refresh after an edit: {full * 1e3:7.2f} ms   "
           f"(core protocol alone {base * 1e3:.2f} ms, ratio {full / base:.1f}x; includes the debounce)")
     w.undo_stack.setClean()

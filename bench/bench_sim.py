@@ -12,20 +12,10 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
+from benchutil import ROOT, best  # noqa: E402  (puts the repository on sys.path)
 
 from tests.core.model_fixtures import appendix_e_db  # noqa: E402
 from vm_core.model import build_model, simulate_batch  # noqa: E402
-
-
-def best(fn, repeat=5):
-    ts = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        ts.append(time.perf_counter() - t0)
-    return min(ts)
 
 
 def main():

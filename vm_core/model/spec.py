@@ -9,9 +9,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from types import SimpleNamespace
 
 import numpy as np
 
+from ..muscles import muscle_lmax, muscle_pcsa
 from . import kernel as K
 
 STRATEGIES = ("natural-discrete-bc", "natural-discrete", "natural-continuous",
@@ -57,14 +59,10 @@ def normalize_strategy(s) -> str:
 
 
 def derived_values(mass, L0, L0T, Lpath, general):
-    """PCSA (cm^2), F0 (N), Lmax (L0) as SPEC 2.1."""
-    g = general
-    pcsa = mass / (1.06 * L0)
-    f0 = pcsa * g["specific_tension"]
-    p = g["c1"] * g["k1"] * math.log(math.exp((1.0 - g["Lr1"]) / g["k1"]) + 1.0)
-    lse = g["kT"] * math.log(math.exp(p / (g["cT"] * g["kT"])) - 1.0) + g["LrT"]
-    lmax = (Lpath - L0T * lse) / L0
-    return pcsa, f0, lmax
+    """PCSA (cm^2), F0 (N), Lmax (L0) as SPEC 2.1 (the database's own rules)."""
+    g = SimpleNamespace(**general)
+    pcsa = muscle_pcsa(mass, L0)
+    return pcsa, pcsa * g.specific_tension, muscle_lmax(Lpath, L0, L0T, g)
 
 
 @dataclass
@@ -81,20 +79,14 @@ class ModelSpec:
     warnings: list = field(default_factory=list)
 
     # ------------------------------------------------------------------
-    @property
-    def pcsa(self):
-        return derived_values(self.muscle["mass"], self.muscle["L0"], self.muscle["L0T"],
-                              self.muscle["Lpath"], self.general)[0]
+    def derived(self):
+        """(PCSA cm^2, F0 N, Lmax L0) of this muscle."""
+        m = self.muscle
+        return derived_values(m["mass"], m["L0"], m["L0T"], m["Lpath"], self.general)
 
-    @property
-    def f0(self):
-        return derived_values(self.muscle["mass"], self.muscle["L0"], self.muscle["L0T"],
-                              self.muscle["Lpath"], self.general)[1]
-
-    @property
-    def lmax(self):
-        return derived_values(self.muscle["mass"], self.muscle["L0"], self.muscle["L0T"],
-                              self.muscle["Lpath"], self.general)[2]
+    pcsa = property(lambda self: self.derived()[0])
+    f0 = property(lambda self: self.derived()[1])
+    lmax = property(lambda self: self.derived()[2])
 
     @property
     def n_units(self):
@@ -148,9 +140,7 @@ class ModelSpec:
             "units": {"type": [int(i) for i in self.unit_type],
                       "pcsa": [float(x) for x in self.unit_pcsa],
                       "threshold": [float(x) for x in self.unit_threshold]},
-            "derived": dict(zip(("pcsa", "f0", "lmax"), derived_values(
-                self.muscle["mass"], self.muscle["L0"], self.muscle["L0T"],
-                self.muscle["Lpath"], self.general))),
+            "derived": dict(zip(("pcsa", "f0", "lmax"), self.derived())),
         }
 
     @classmethod
