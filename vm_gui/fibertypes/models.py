@@ -193,7 +193,28 @@ class FiberTypeTableModel(_MarkingModel):
         return self._commit(r, c, lambda: self.controller.edit_fiber_field(c, a, value))
 
 
-class CoefficientModel(_MarkingModel):
+class _ParameterTableModel(_MarkingModel):
+    """A table of named parameters, one per row, with one editable VALUE column."""
+
+    HEADERS: list = []
+    VALUE = 1
+
+    def columnCount(self, parent=QModelIndex()):
+        return 0 if parent.isValid() else len(self.HEADERS)
+
+    def headerData(self, section, orientation, role=Qt.DisplayRole):
+        if role == Qt.DisplayRole and orientation == Qt.Horizontal and 0 <= section < len(self.HEADERS):
+            return self.HEADERS[section]
+        return None
+
+    def flags(self, index):
+        if not index.isValid():
+            return Qt.NoItemFlags
+        f = Qt.ItemIsEnabled | Qt.ItemIsSelectable
+        return f | Qt.ItemIsEditable if index.column() == self.VALUE else f
+
+
+class CoefficientModel(_ParameterTableModel):
     """The coefficients of one fiber type, grouped by curve: one row per
     coefficient, columns Curve / Coefficient / Value / Unit."""
 
@@ -224,9 +245,6 @@ class CoefficientModel(_MarkingModel):
 
     def rowCount(self, parent=QModelIndex()):
         return 0 if parent.isValid() else len(self.rows)
-
-    def columnCount(self, parent=QModelIndex()):
-        return 0 if parent.isValid() else len(self.HEADERS)
 
     def row_of(self, attr: str) -> int:
         return [a for _g, a in self.rows].index(attr)
@@ -262,17 +280,6 @@ class CoefficientModel(_MarkingModel):
             return DERIVED_BRUSH
         return None
 
-    def headerData(self, section, orientation, role=Qt.DisplayRole):
-        if role == Qt.DisplayRole and orientation == Qt.Horizontal and 0 <= section < len(self.HEADERS):
-            return self.HEADERS[section]
-        return None
-
-    def flags(self, index):
-        if not index.isValid():
-            return Qt.NoItemFlags
-        f = Qt.ItemIsEnabled | Qt.ItemIsSelectable
-        return f | Qt.ItemIsEditable if index.column() == self.VALUE else f
-
     def setData(self, index, value, role=Qt.EditRole):
         ft = self.fiber()
         if role != Qt.EditRole or not index.isValid() or index.column() != self.VALUE or ft is None:
@@ -286,7 +293,7 @@ class CoefficientModel(_MarkingModel):
         return self._commit(r, self.VALUE, lambda: self.controller.edit_fiber_field(i, a, value))
 
 
-class GeneralModel(_MarkingModel):
+class GeneralModel(_ParameterTableModel):
     """The database's general parameters (without the sarcomere length, which
     the main window shows) and its comment: Parameter / Value / Unit / Default."""
 
@@ -304,9 +311,6 @@ class GeneralModel(_MarkingModel):
 
     def rowCount(self, parent=QModelIndex()):
         return 0 if parent.isValid() else len(self.attrs)
-
-    def columnCount(self, parent=QModelIndex()):
-        return 0 if parent.isValid() else len(self.HEADERS)
 
     def row_of(self, attr: str) -> int:
         return self.attrs.index(attr)
@@ -337,17 +341,6 @@ class GeneralModel(_MarkingModel):
         if role == Qt.BackgroundRole and c != self.VALUE:
             return DERIVED_BRUSH
         return None
-
-    def headerData(self, section, orientation, role=Qt.DisplayRole):
-        if role == Qt.DisplayRole and orientation == Qt.Horizontal and 0 <= section < len(self.HEADERS):
-            return self.HEADERS[section]
-        return None
-
-    def flags(self, index):
-        if not index.isValid():
-            return Qt.NoItemFlags
-        f = Qt.ItemIsEnabled | Qt.ItemIsSelectable
-        return f | Qt.ItemIsEditable if index.column() == self.VALUE else f
 
     def setData(self, index, value, role=Qt.EditRole):
         if role != Qt.EditRole or not index.isValid() or index.column() != self.VALUE:
