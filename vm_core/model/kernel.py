@@ -708,6 +708,25 @@ def type_nf(tp, Lx):
 # then 3 entries per unit: Af, 1 - Af, dAf/dL at the middle of the step,
 # then 2 per fiber type: FL and dFL/dL at Lref (the (L, V) solve takes FL
 # linear in L - Lref over a step)
+@njit(cache=True, inline='always')
+def unit_af(bc, fe, Su, Yu, leff, tp, nf_t, inv_t):
+    """Af and 1 - Af of one unit from its f_eff, sag S and yield Y (SPEC 4):
+    nf at the unit's own effective length *leff* in the Brown & Cheng model
+    (*bc*), else the fiber type's nf_t with inv_t = 1/(af nf_t).  (0, 1) when
+    the unit does not fire."""
+    if fe <= 0.0 or Su <= 0.0 or Yu <= 0.0:
+        return 0.0, 1.0
+    if bc:
+        Lx = leff if leff > LCLAMP_LO else LCLAMP_LO
+        nfu, dn = type_nf(tp, Lx)
+        x = Yu * Su * fe / (tp[T_AF] * nfu)
+    else:
+        nfu = nf_t
+        x = Yu * Su * fe * inv_t
+    af, om, q, lz = af_from_x(x, nfu)
+    return af, om
+
+
 @njit(cache=True)
 def work_size(nt, nu):
     return 4 * nt + 3 * nu
@@ -806,18 +825,7 @@ def units_advance(h, L, V, ua, ub, fst, y, G, TP, UT, UP, UTHR, AC, use_cache, L
                     af += AC[off + 3 * j + 2] * dl
             elif bc or fint - feff < 0.0:
                 Su = S if hs else 1.0
-                if feff <= 0.0 or Su <= 0.0 or Yu <= 0.0:
-                    af = 0.0
-                else:
-                    if bc:
-                        Leff = y[k + 3]
-                        Lx = Leff if Leff > LCLAMP_LO else LCLAMP_LO
-                        nfu, dn = type_nf(tp, Lx)
-                        x = Yu * Su * feff / (tp[T_AF] * nfu)
-                    else:
-                        nfu = nf_t
-                        x = Yu * Su * feff * inv_t
-                    af, om, q, lz = af_from_x(x, nfu)
+                af, om = unit_af(bc, feff, Su, Yu, y[k + 3] if bc else 1.0, tp, nf_t, inv_t)
             else:
                 af = 0.0   # only the fall branch and the effective length need Af
             tfall = tf3 + tf4 * af
@@ -864,17 +872,7 @@ def units_advance(h, L, V, ua, ub, fst, y, G, TP, UT, UP, UTHR, AC, use_cache, L
                         fi, fe = cascade(fi, fe, g0, sl, Tf, ts)
                         af2 = 0.0
                         if bc or fi - fe < 0.0:
-                            om = 1.0
-                            if fe > 0.0 and Su > 0.0 and Yu > 0.0:
-                                if bc:
-                                    Leff = y[k + 3]
-                                    Lx = Leff if Leff > LCLAMP_LO else LCLAMP_LO
-                                    nfu, dn = type_nf(tp, Lx)
-                                    x = Yu * Su * fe / (tp[T_AF] * nfu)
-                                else:
-                                    nfu = nf_t
-                                    x = Yu * Su * fe * inv_t
-                                af2, om, q, lz = af_from_x(x, nfu)
+                            af2, om = unit_af(bc, fe, Su, Yu, y[k + 3] if bc else 1.0, tp, nf_t, inv_t)
                         if fi - fe >= 0.0:
                             Tf = tfr
                         else:
@@ -891,17 +889,7 @@ def units_advance(h, L, V, ua, ub, fst, y, G, TP, UT, UP, UTHR, AC, use_cache, L
                         fenv = g0 + 0.5 * sl * (h - ts)
                         af2 = 0.0
                         if bc or fi - fe < 0.0:
-                            om = 1.0
-                            if fe > 0.0 and Su > 0.0 and Yu > 0.0:
-                                if bc:
-                                    Leff = y[k + 3]
-                                    Lx = Leff if Leff > LCLAMP_LO else LCLAMP_LO
-                                    nfu, dn = type_nf(tp, Lx)
-                                    x = Yu * Su * fe / (tp[T_AF] * nfu)
-                                else:
-                                    nfu = nf_t
-                                    x = Yu * Su * fe * inv_t
-                                af2, om, q, lz = af_from_x(x, nfu)
+                            af2, om = unit_af(bc, fe, Su, Yu, y[k + 3] if bc else 1.0, tp, nf_t, inv_t)
                         if fi - fe >= 0.0:
                             Tf = tfr + tf2 * fenv
                         else:
