@@ -49,6 +49,28 @@ def test_state_save_restore_bit_for_bit():
     assert np.array_equal(m3.get_state()["y"], st["y"])
 
 
+def test_state_saved_without_integrator_cache_still_continues():
+    """A state from an older version (y, last, time, a two-entry plan, no Af
+    cache) is accepted: the cache is refilled from y and the run goes on
+    close to the uninterrupted one."""
+    m = build_model(sample_db(), "Brachialis", recruitment="natural-discrete-bc")
+    t, lmt, u, f = _inputs(0.5)
+    m.reset(lmt[0])
+    half = len(t) // 2
+    for k in range(1, half):
+        m.step(1e-3, lmt[k], u[k])
+    saved = m.get_state()
+    a = np.array([m.step(1e-3, lmt[k], u[k]) for k in range(half, len(t))])
+    old = {"y": saved["y"], "last": saved["last"], "time": saved["time"],
+           "plan": saved["plan"][:2]}
+    m2 = build_model(sample_db(), "Brachialis", recruitment="natural-discrete-bc")
+    m2.set_state(old)
+    b = np.array([m2.step(1e-3, lmt[k], u[k]) for k in range(half, len(t))])
+    assert np.all(np.isfinite(b))
+    assert np.max(np.abs(a - b)) < 1e-4 * m.f0
+    assert not np.array_equal(a, b)    # the cache really was rebuilt, not carried
+
+
 def test_activation_clipped_and_result_columns():
     m = build_model(sample_db(), "Brachialis", recruitment="natural-continuous",
                     outputs=["activation", "force_f0"])
@@ -119,8 +141,10 @@ def _default(P, R, N):
     return [P * (R + k) / s for k in range(1, N + 1)]
 
 
-_CASES = [(s, n) for s in ("natural-discrete-bc", "natural-discrete") for n in (1, 2, 5, 30, 50)]
-_CASES += [("natural-continuous", 30), ("intramuscular-fes", 30)]   # lumped: unit count irrelevant
+# every strategy, 1 to 50 units per fiber type (the lumped strategies build one
+# unit per type whatever the count, but the longer protocol of the small
+# muscles has a slack tendon caught up at speed: an event for the integrator)
+_CASES = [(s, n) for s in STRATS for n in (1, 2, 5, 30, 50)]
 
 
 @pytest.mark.parametrize("strategy,n", _CASES)

@@ -38,7 +38,7 @@ def build_model(muscle_db, name: str, recruitment: str | None = None, outputs=No
         at the exact resting equilibrium, SPEC 5).
     options
         Passed to :class:`Model`: ``hmax`` (fast-mode internal step, s;
-        default 0.25 ms), ``rtol``, ``atol``, ``method`` (reference mode).
+        default 1 ms), ``rtol``, ``atol``, ``method`` (reference mode).
     """
     spec = from_database(muscle_db, name, recruitment=recruitment, outputs=outputs)
     return Model(spec, initial=initial, mode=mode, **options)

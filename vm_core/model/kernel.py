@@ -222,23 +222,23 @@ def fl_part(tp, Lc, dLc):
 
 
 @njit(cache=True, inline='always')
-def fv_part(tp, Lc, dLc, V):
-    """FV, dFV/dL, dFV/dV (as in flfv)."""
-    vmax = tp[T_VMAX]
+def fv_part(TP, i, Lc, dLc, V):
+    """FV, dFV/dL, dFV/dV of fiber type i (as in flfv)."""
+    vmax = TP[i, T_VMAX]
     if V <= 0.0:
-        c = tp[T_CV0] + tp[T_CV1] * Lc
+        c = TP[i, T_CV0] + TP[i, T_CV1] * Lc
         den = vmax + c * V
         lim = -1e-3 * abs(vmax)
         if den > lim:
             den = lim
             return (vmax - V) / den, 0.0, -1.0 / den
-        return ((vmax - V) / den, -(vmax - V) * tp[T_CV1] * V / (den * den) * dLc,
+        return ((vmax - V) / den, -(vmax - V) * TP[i, T_CV1] * V / (den * den) * dLc,
                 (-den - (vmax - V) * c) / (den * den))
-    bv = tp[T_BV]
-    a = tp[T_AV0] + tp[T_AV1] * Lc + tp[T_AV2] * Lc * Lc
+    bv = TP[i, T_BV]
+    a = TP[i, T_AV0] + TP[i, T_AV1] * Lc + TP[i, T_AV2] * Lc * Lc
     num = bv - a * V
     den = bv + V
-    return (num / den, -(tp[T_AV1] + 2.0 * tp[T_AV2] * Lc) * V / den * dLc,
+    return (num / den, -(TP[i, T_AV1] + 2.0 * TP[i, T_AV2] * Lc) * V / den * dLc,
             (-a * den - num) / (den * den))
 
 
@@ -663,6 +663,28 @@ def cascade(fint, feff, g0, sl, T, tau):
     return d1 * a + g1 - sT, (d2 + d1 * x) * a + g1 - 2.0 * sT
 
 
+@njit(cache=True, inline='always')
+def cascade_sw(fint, feff, g0, sl, Trise, Tfall, tau):
+    """``cascade`` over tau with Tf = Trise while f_int >= f_eff, else Tfall
+    (SPEC 4). A change of branch within tau is located by linear interpolation
+    of f_int - f_eff and the rest of tau integrated on the other branch."""
+    d0 = fint - feff
+    rise = d0 >= 0.0
+    T = Trise if rise else Tfall
+    if T < TF_MIN:
+        T = TF_MIN
+    fi, fe = cascade(fint, feff, g0, sl, T, tau)
+    d1 = fi - fe
+    if (d1 >= 0.0) == rise:
+        return fi, fe
+    ts = tau * d0 / (d0 - d1)
+    fi, fe = cascade(fint, feff, g0, sl, T, ts)
+    T2 = Tfall if rise else Trise
+    if T2 < TF_MIN:
+        T2 = TF_MIN
+    return cascade(fi, fe, g0 + sl * ts, sl, T2, tau - ts)
+
+
 @njit(cache=True)
 def unit_tf(tp, strat, fint, feff, fenv, Lc, af, uon):
     if fint - feff >= 0.0:
@@ -705,7 +727,7 @@ def type_nf(tp, Lx):
 
 
 # layout of the work array AC (see work_size): [0, 2 nt) aggregates A,
-# then 3 entries per unit: Af, 1 - Af, dAf/dL at the middle of the step,
+# then 4 entries per unit: Af, 1 - Af, dAf/dL and dAf/dt at the middle of the step,
 # then 2 per fiber type: FL and dFL/dL at Lref (the (L, V) solve takes FL
 # linear in L - Lref over a step)
 @njit(cache=True, inline='always')
@@ -729,16 +751,17 @@ def unit_af(bc, fe, Su, Yu, leff, tp, nf_t, inv_t):
 
 @njit(cache=True)
 def work_size(nt, nu):
-    return 4 * nt + 3 * nu
+    return 4 * nt + 4 * nu
 
 
 @njit(cache=True)
-def units_advance(h, L, V, ua, ub, fst, y, G, TP, UT, UP, UTHR, AC, use_cache, Lref):
+def units_advance(h, L, V, ua, ub, fst, y, G, TP, UT, UP, UTHR, AC, use_cache, Lref, tx):
     """Advance Y, Ueff and every unit's filters over h with (L, V) frozen,
     the activation going linearly from ua to ub (recruitment thresholds are
     located exactly), and the time constants frozen (exact solutions).
     use_cache: Af of each unit is taken from AC (computed by ``aggregates``
-    at the same unit state, at fascicle length Lref; linear in L - Lref)."""
+    at fascicle length Lref, tx seconds before the middle of this step;
+    linear in L - Lref and in time)."""
     strat = int(G[G_STRAT])
     nt = TP.shape[0]
     nu = UT.shape[0]
@@ -805,13 +828,8 @@ def units_advance(h, L, V, ua, ub, fst, y, G, TP, UT, UP, UTHR, AC, use_cache, L
         om = 1.0
         if fes:
             fenv = fenv_fes
-            if fint - feff >= 0.0:
-                Tf = tfr + tf2 * fenv
-            else:
-                Tf = (tp[T_TF3] + tp[T_TF4] * uon) / Lc
-            if Tf < TF_MIN:
-                Tf = TF_MIN
-            fi, fe = cascade(fint, feff, ua, su, Tf, h)
+            fi, fe = cascade_sw(fint, feff, ua, su, tfr + tf2 * fenv,
+                                (tp[T_TF3] + tp[T_TF4] * uon) / Lc, h)
         elif fint == 0.0 and feff == 0.0 and (thr >= 1.0 or (ua < thr and ub < thr)):
             # at rest and not recruited over the step: f_int = f_eff = 0 stay 0
             fi = 0.0
@@ -819,22 +837,18 @@ def units_advance(h, L, V, ua, ub, fst, y, G, TP, UT, UP, UTHR, AC, use_cache, L
             fenv = 0.0
         else:
             if use_cache:
-                af = AC[off + 3 * j]
-                om = AC[off + 3 * j + 1]
+                rate = AC[off + 4 * j + 3] * tx
+                af = AC[off + 4 * j] + rate
+                om = AC[off + 4 * j + 1] - rate
                 if not bc:
-                    af += AC[off + 3 * j + 2] * dl
-            elif bc or fint - feff < 0.0:
+                    af += AC[off + 4 * j + 2] * dl
+            else:
                 Su = S if hs else 1.0
                 af, om = unit_af(bc, feff, Su, Yu, y[k + 3] if bc else 1.0, tp, nf_t, inv_t)
-            else:
-                af = 0.0   # only the fall branch and the effective length need Af
             tfall = tf3 + tf4 * af
             if thr >= 1.0:
                 fenv = 0.0
-                Tf = tfr if fint - feff >= 0.0 else tfall
-                if Tf < TF_MIN:
-                    Tf = TF_MIN
-                fi, fe = cascade(fint, feff, 0.0, 0.0, Tf, h)
+                fi, fe = cascade_sw(fint, feff, 0.0, 0.0, tfr, tfall, h)
             else:
                 kk = fdel / (1.0 - thr)
                 aon = ua >= thr
@@ -848,55 +862,32 @@ def units_advance(h, L, V, ua, ub, fst, y, G, TP, UT, UP, UTHR, AC, use_cache, L
                         g0 = 0.0
                         sl = 0.0
                         fenv = 0.0
-                    Tf = tfr + tf2 * fenv if fint - feff >= 0.0 else tfall
-                    if Tf < TF_MIN:
-                        Tf = TF_MIN
-                    fi, fe = cascade(fint, feff, g0, sl, Tf, h)
+                    fi, fe = cascade_sw(fint, feff, g0, sl, tfr + tf2 * fenv, tfall, h)
                 else:
                     ts = (thr - ua) / (ub - ua) * h
                     if ts < 0.0:
                         ts = 0.0
                     if ts > h:
                         ts = h
-                    fi = fint
-                    fe = feff
                     sl = kk * su
                     Su = S if hs else 1.0
-                    # piece 1 [0, ts], piece 2 [ts, h]
+                    # piece 1 [0, ts], piece 2 [ts, h]; Af for the second
+                    # piece's fall branch from the state after the first
                     if aon:
                         g0 = fmin + kk * (ua - thr)
                         fenv = g0 + 0.5 * sl * ts
-                        Tf = tfr + tf2 * fenv if fi - fe >= 0.0 else tfall
-                        if Tf < TF_MIN:
-                            Tf = TF_MIN
-                        fi, fe = cascade(fi, fe, g0, sl, Tf, ts)
-                        af2 = 0.0
-                        if bc or fi - fe < 0.0:
-                            af2, om = unit_af(bc, fe, Su, Yu, y[k + 3] if bc else 1.0, tp, nf_t, inv_t)
-                        if fi - fe >= 0.0:
-                            Tf = tfr
-                        else:
-                            Tf = tf3 + tf4 * af2
-                        if Tf < TF_MIN:
-                            Tf = TF_MIN
-                        fi, fe = cascade(fi, fe, 0.0, 0.0, Tf, h - ts)
+                        fi, fe = cascade_sw(fint, feff, g0, sl, tfr + tf2 * fenv, tfall, ts)
+                        af2, om = unit_af(bc, fe, Su, Yu, y[k + 3] if bc else 1.0, tp, nf_t,
+                                          inv_t)
+                        fi, fe = cascade_sw(fi, fe, 0.0, 0.0, tfr, tf3 + tf4 * af2, h - ts)
                     else:
-                        Tf = tfr if fi - fe >= 0.0 else tfall
-                        if Tf < TF_MIN:
-                            Tf = TF_MIN
-                        fi, fe = cascade(fi, fe, 0.0, 0.0, Tf, ts)
+                        fi, fe = cascade_sw(fint, feff, 0.0, 0.0, tfr, tfall, ts)
                         g0 = fmin
                         fenv = g0 + 0.5 * sl * (h - ts)
-                        af2 = 0.0
-                        if bc or fi - fe < 0.0:
-                            af2, om = unit_af(bc, fe, Su, Yu, y[k + 3] if bc else 1.0, tp, nf_t, inv_t)
-                        if fi - fe >= 0.0:
-                            Tf = tfr + tf2 * fenv
-                        else:
-                            Tf = tf3 + tf4 * af2
-                        if Tf < TF_MIN:
-                            Tf = TF_MIN
-                        fi, fe = cascade(fi, fe, g0, sl, Tf, h - ts)
+                        af2, om = unit_af(bc, fe, Su, Yu, y[k + 3] if bc else 1.0, tp, nf_t,
+                                          inv_t)
+                        fi, fe = cascade_sw(fi, fe, g0, sl, tfr + tf2 * fenv, tf3 + tf4 * af2,
+                                            h - ts)
                     fenv = envelope(tp, thr, um)
         y[k] = fi
         y[k + 1] = fe
@@ -941,7 +932,7 @@ def aggregates(L, V, um, fst, y, G, TP, UT, UP, UTHR, A, dA, C, dC):
         dA[i] = 0.0
         C[i] = 0.0
         dC[i] = 0.0
-    ofl = off + 3 * nu
+    ofl = off + 4 * nu
     for i in range(nt):
         fl, dfl = fl_part(TP[i], Lc, dLc)
         A[ofl + 2 * i] = fl
@@ -1012,9 +1003,10 @@ def aggregates(L, V, um, fst, y, G, TP, UT, UP, UTHR, A, dA, C, dC):
             fa = feff
         if fa <= 0.0 or Su <= 0.0 or Yu <= 0.0:
             # Af = 0 and all its derivatives vanish: no contribution
-            A[off + 3 * j] = 0.0
-            A[off + 3 * j + 1] = 1.0
-            A[off + 3 * j + 2] = 0.0
+            A[off + 4 * j] = 0.0
+            A[off + 4 * j + 1] = 1.0
+            A[off + 4 * j + 2] = 0.0
+            A[off + 4 * j + 3] = 0.0
             continue
         if bc:
             Leff = y[k + 3]
@@ -1029,11 +1021,9 @@ def aggregates(L, V, um, fst, y, G, TP, UT, UP, UTHR, A, dA, C, dC):
         af, om, q, lz = af_from_x(x, nfu)
         dq_common = om * nfu * q
         aL = om * q * (lz - 1.0) * dnfu
-        A[off + 3 * j] = af
-        A[off + 3 * j + 1] = om
-        A[off + 3 * j + 2] = aL
-        if nc and Ueff < UTHR[j]:
-            continue
+        A[off + 4 * j] = af
+        A[off + 4 * j + 1] = om
+        A[off + 4 * j + 2] = aL
         # rates of the unit states at y
         if fint - feff >= 0.0:
             if fes:
@@ -1058,6 +1048,13 @@ def aggregates(L, V, um, fst, y, G, TP, UT, UP, UTHR, A, dA, C, dC):
             dsy = dq_common / S * (aS - S) / tp[T_TS]
         if hy:
             dsy += dq_common / Yu * dY
+        if fes:
+            A[off + 4 * j + 3] = dsy
+        else:
+            daf = dq_common / feff * dfe + dsy
+            A[off + 4 * j + 3] = daf
+        if nc and Ueff < UTHR[j]:
+            continue
         p = UP[j]
         if fes:
             A[i] += feff * p * af
@@ -1067,7 +1064,6 @@ def aggregates(L, V, um, fst, y, G, TP, UT, UP, UTHR, A, dA, C, dC):
             A[nt + i] += p * (dfe * af + feff * dsy)
             C[nt + i] += p * dsy
         else:
-            daf = dq_common / feff * dfe + dsy
             if nc:
                 w = Ueff * (Ueff - UTHR[j]) / D
                 dw = ((Ueff - UTHR[j]) / D + Ueff * (1.0 / D - (Ueff - UTHR[j]) * dD / (D * D))) * dUe
@@ -1101,7 +1097,7 @@ def lv_force(L, V, Lref, tau, G, TP, A, dA, C, dC, fes):
                 continue
             dfl = A[ofl + 2 * i + 1]
             fl = A[ofl + 2 * i] + dfl * dl
-            fv, fvL, fvV = fv_part(TP[i], Lc, dLc, V)
+            fv, fvL, fvV = fv_part(TP, i, Lc, dLc, V)
             g = fl * fv
             gL = dfl * fv + fl * fvL
             gV = fl * fvV
@@ -1122,7 +1118,7 @@ def lv_force(L, V, Lref, tau, G, TP, A, dA, C, dC, fes):
                 continue
             dfl = A[ofl + 2 * i + 1]
             fl = A[ofl + 2 * i] + dfl * dl
-            fv, fvL, fvV = fv_part(TP[i], Lc, dLc, V)
+            fv, fvL, fvV = fv_part(TP, i, Lc, dLc, V)
             g = fl * fv
             gL = dfl * fv + fl * fvL
             gV = fl * fvV
@@ -1139,7 +1135,7 @@ def lv_force(L, V, Lref, tau, G, TP, A, dA, C, dC, fes):
     return f, fL, fV
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def lv_stage(h, gam, L0s, V0s, kL, kV, t_lmt, tau, Lg, Vg, Lref, G, TP, A, dA, C, dC, fes):
     """Solve L = L0s + kL + h gam V, V = V0s + kV + h gam KM (Fse - Fce) (Newton)."""
     KM = G[G_KM]
@@ -1164,67 +1160,99 @@ def lv_stage(h, gam, L0s, V0s, kL, kV, t_lmt, tau, Lg, Vg, Lref, G, TP, A, dA, C
         if abs(dL) < NEWTON_TOL_L * (1.0 + abs(L)) and abs(dV) < NEWTON_TOL_V * (1.0 + abs(V)):
             break
     # the stage derivative from the stage equation itself (no extra evaluation)
-    return L, V, (V - V0s - kV) / hg
+    return L, V, (V - V0s - kV) / hg, dfse
 
 
 NEWTON_TOL_L = 1e-7
 NEWTON_TOL_V = 1e-5
 GAMMA = 1.0 - 1.0 / math.sqrt(2.0)
-# discrete strategies: when the two stages' velocities differ by more than
-# this (L0/s), the (L, V) step is redone as two substeps (measured: always one
-# substep gives 1.1e-3 F0 on the 50-unit test, always two 6.4e-4, this 6.3e-4)
-LV_DV_TOL = 1e-2
+# (L, V) substeps: the step's force error is estimated as the tendon stiffness
+# times the first-order embedded estimate of the L error, h |V2 - V1| (it
+# scales as h^2); the step is redone with enough substeps to bring it below
+# this (F0). Fast events (a slack tendon caught up, a velocity jump) get
+# substeps, smooth motion does not.
+LV_TOL = 2e-4
+LV_MAXSUB = 32
+LV_KMIN = 20.0     # F0/L0: the stiffness floor of the estimate (a slack tendon)
+# plan[0] input velocity, [1] refinement time left, [2] last acceleration,
+# [3] the fascicle length of the Af cache, [4] 1 once the cache is filled,
+# [5] the time from the cache's computation to the end of the last step
+PLAN_SIZE = 6
 
 
 @njit(cache=True)
-def lv_sdirk(h, nlv, Ln, Vn, lmt0, lmt1, Lref, G, TP, A, dA, C, dC, fes):
-    """(L, V) over h by nlv SDIRK2 substeps; also returns max |V2 - V1| over
-    the substeps (the stage velocities' spread, an error indicator)."""
+def lv_sdirk(h, nlv, Ln, Vn, an, lmt0, lmt1, Lref, G, TP, A, dA, C, dC, fes):
+    """(L, V) over h by nlv SDIRK2 substeps from (Ln, Vn), an the acceleration
+    at the start (for the first stage's predictor). Returns L, V, the
+    acceleration at the end and the error estimate (F0, see LV_TOL)."""
     g = GAMMA
     hh = h / nlv
-    dv = 0.0
+    hg = hh * g
+    est = 0.0
     for sub in range(nlv):
         la = lmt0 + (lmt1 - lmt0) * (sub + g) / nlv
         lb = lmt0 + (lmt1 - lmt0) * (sub + 1.0) / nlv
         ta = (sub + g) * hh - 0.5 * h
         tb = (sub + 1.0) * hh - 0.5 * h
-        L1, V1, a1 = lv_stage(hh, g, Ln, Vn, 0.0, 0.0, la, ta, Ln, Vn, Lref, G, TP, A, dA, C,
-                              dC, fes)
+        L1, V1, a1, d1 = lv_stage(hh, g, Ln, Vn, 0.0, 0.0, la, ta, Ln + hg * Vn, Vn + hg * an,
+                                  Lref, G, TP, A, dA, C, dC, fes)
         kL = hh * (1.0 - g) * V1
         kV = hh * (1.0 - g) * a1
-        hg = hh * g
-        L2, V2, a2 = lv_stage(hh, g, Ln, Vn, kL, kV, lb, tb, Ln + kL + hg * V1,
-                              Vn + kV + hg * a1, Lref, G, TP, A, dA, C, dC, fes)
-        dv = max(dv, abs(V2 - V1))
+        L2, V2, a2, d2 = lv_stage(hh, g, Ln, Vn, kL, kV, lb, tb, Ln + kL + hg * V1,
+                                  Vn + kV + hg * a1, Lref, G, TP, A, dA, C, dC, fes)
+        e = max(abs(d1), abs(d2), LV_KMIN) * hh * abs(V2 - V1)
+        if e > est:
+            est = e
         Ln = L2
         Vn = V2
-    return Ln, Vn, dv
+        an = a2
+    return Ln, Vn, an, est
 
 
 @njit(cache=True)
-def fast_step(h, lmt0, lmt1, u0, u1, f0, f1, y, G, TP, UT, UP, UTHR, A, dA, C, dC):
+def fast_step(h, lmt0, lmt1, u0, u1, f0, f1, y, G, TP, UT, UP, UTHR, A, dA, C, dC, plan):
     """One internal step of length h; inputs go linearly from (lmt0, u0, f0)
-    to (lmt1, u1, f1). y is updated in place."""
-    # half step of the unit filters, (L, V) frozen at the start
+    to (lmt1, u1, f1). y, the cache A and plan are updated in place. Returns
+    the (L, V) error estimate of the step taken in one piece (see LV_TOL)."""
+    if plan[4] < 0.5:
+        # the units' Af cache (part of the state) starts at the initial state
+        aggregates(y[0], y[1], u0, f0, y, G, TP, UT, UP, UTHR, A, dA, C, dC)
+        plan[3] = y[0]
+        plan[4] = 1.0
+        plan[5] = 0.0
+    # half step of the unit filters, (L, V) frozen at the start; Af of the
+    # fall branch and of the effective length from the cache (the middle of
+    # the previous step, linear in L)
     uh = 0.5 * (u0 + u1)
     fm = f0 + 0.25 * (f1 - f0)
-    units_advance(0.5 * h, y[0], y[1], u0, uh, fm, y, G, TP, UT, UP, UTHR, A, False, y[0])
+    units_advance(0.5 * h, y[0], y[1], u0, uh, fm, y, G, TP, UT, UP, UTHR, A, True, plan[3],
+                  plan[5] + 0.25 * h)
     # (L, V) by SDIRK2, the unit aggregates taken at the middle of the step
     # and varied linearly in time
     Lref = y[0]
     aggregates(Lref, y[1], uh, 0.5 * (f0 + f1), y, G, TP, UT, UP, UTHR, A, dA, C, dC)
-    strat = int(G[G_STRAT])
-    fes = strat == S_FES
-    discrete = strat == S_BC or strat == S_ND
-    Ln, Vn, dv = lv_sdirk(h, 1, y[0], y[1], lmt0, lmt1, Lref, G, TP, A, dA, C, dC, fes)
-    if discrete and dv > LV_DV_TOL:
-        # a fast change of velocity: redo with two (L, V) substeps
-        Ln, Vn, dv = lv_sdirk(h, 2, y[0], y[1], lmt0, lmt1, Lref, G, TP, A, dA, C, dC, fes)
+    plan[3] = Lref
+    fes = int(G[G_STRAT]) == S_FES
+    an = plan[2]
+    Ln, Vn, a, est = lv_sdirk(h, 1, y[0], y[1], an, lmt0, lmt1, Lref, G, TP, A, dA, C, dC, fes)
+    est1 = est
+    if est > LV_TOL:
+        nlv = int(math.ceil(math.sqrt(est / LV_TOL)))
+        if nlv < 2:
+            nlv = 2
+        if nlv > LV_MAXSUB:
+            nlv = LV_MAXSUB
+        Ln, Vn, a, est = lv_sdirk(h, nlv, y[0], y[1], an, lmt0, lmt1, Lref, G, TP, A, dA, C,
+                                  dC, fes)
     y[0] = Ln
     y[1] = Vn
+    plan[2] = a
     # second half step of the unit filters, (L, V) at the end
     fm = f0 + 0.75 * (f1 - f0)
-    units_advance(0.5 * h, y[0], y[1], uh, u1, fm, y, G, TP, UT, UP, UTHR, A, True, Lref)
+    units_advance(0.5 * h, y[0], y[1], uh, u1, fm, y, G, TP, UT, UP, UTHR, A, True, Lref,
+                  0.25 * h)
+    plan[5] = 0.5 * h
+    return est1
 
 
 @njit(cache=True)
@@ -1262,7 +1290,7 @@ def plan_interval(dt, l0, l1, prev_s, refine_left, hmax, L0):
 def fast_advance(dt, lmt0, lmt1, u0, u1, f0, f1, y, G, TP, UT, UP, UTHR, hmax, A, dA, C, dC,
                  plan):
     """One input interval. plan[0] = previous input velocity (cm/s),
-    plan[1] = refinement time left; both updated."""
+    plan[1] = refinement time left, plan[2..5] integrator state; all updated."""
     ns, sl, rl = plan_interval(dt, lmt0, lmt1, plan[0], plan[1], hmax, G[G_L0])
     plan[0] = sl
     plan[1] = rl
@@ -1272,17 +1300,17 @@ def fast_advance(dt, lmt0, lmt1, u0, u1, f0, f1, y, G, TP, UT, UP, UTHR, hmax, A
         fast_step(dt / ns, lmt0 + w0 * (lmt1 - lmt0), lmt0 + w1 * (lmt1 - lmt0),
                   u0 + w0 * (u1 - u0), u0 + w1 * (u1 - u0),
                   f0 + w0 * (f1 - f0), f0 + w1 * (f1 - f0),
-                  y, G, TP, UT, UP, UTHR, A, dA, C, dC)
+                  y, G, TP, UT, UP, UTHR, A, dA, C, dC, plan)
     fse, d = tendon(G, lmt1, y[0])
     return fse
 
 
 @njit(cache=True)
-def fast_run(tg, lg, ug, fg, y, G, TP, UT, UP, UTHR, hmax, out_f, out_L, out_V, plan):
-    """Integrate over the sample grid; y holds the state at tg[0] on entry and
-    the state at tg[-1] on exit. Outputs Fse (F0), L, V at each sample."""
+def fast_run(tg, lg, ug, fg, y, G, TP, UT, UP, UTHR, hmax, out_f, out_L, out_V, plan, A):
+    """Integrate over the sample grid; y, plan and the Af cache A hold the
+    state at tg[0] on entry and the state at tg[-1] on exit. Outputs Fse (F0),
+    L, V at each sample."""
     nt = TP.shape[0]
-    A = np.zeros(work_size(nt, UT.shape[0]))
     dA = np.zeros(2 * nt)
     C = np.zeros(2 * nt)
     dC = np.zeros(2 * nt)
@@ -1308,6 +1336,7 @@ def batch_run(tg, LG, UG, FG, Y0, GG, TPS, UTS, UPS, UTHRS, NUS, hmax, OUT, OUTL
     for m in prange(M):
         nu = NUS[m]
         y = Y0[m, :3 + TPS.shape[1] + 4 * nu].copy()
-        plan = np.zeros(2)
+        plan = np.zeros(PLAN_SIZE)
+        A = np.zeros(work_size(TPS.shape[1], nu))
         fast_run(tg, LG[m], UG[m], FG[m], y, GG[m], TPS[m], UTS[m, :nu], UPS[m, :nu],
-                 UTHRS[m, :nu], hmax, OUT[m], OUTL[m], OUTV[m], plan)
+                 UTHRS[m, :nu], hmax, OUT[m], OUTL[m], OUTV[m], plan, A)

@@ -10,7 +10,7 @@ from . import kernel as K
 from .spec import ModelError, ModelSpec
 
 L_RANGE = (0.5, 1.8)
-DEFAULT_HMAX = 0.5e-3
+DEFAULT_HMAX = 1e-3
 
 
 @dataclass
@@ -43,6 +43,14 @@ def _ranges(time, L, lo=L_RANGE[0], hi=L_RANGE[1]):
     for a, b in zip(idx[0::2], idx[1::2]):
         out.append((float(time[a]), float(time[b - 1])))
     return out
+
+
+def _plan_of(state):
+    """The integrator's bookkeeping from a saved state (older states: zeros)."""
+    plan = np.zeros(K.PLAN_SIZE)
+    saved = np.asarray(state.get("plan", ()), dtype=float).ravel()[:K.PLAN_SIZE]
+    plan[:saved.shape[0]] = saved
+    return plan
 
 
 def _check_inputs(time, length, activation, frequency, needs_frequency):
@@ -103,12 +111,12 @@ class Model:
         self.atol = atol
         self.method = method
         self.G, self.TP, self.UT, self.UP, self.UTHR = spec.arrays()
-        self._A = np.zeros(K.work_size(self.TP.shape[0], self.UT.shape[0]))
+        self._A = self._new_cache()     # the units' Af cache (integrator state)
         self._dA = np.zeros(2 * self.TP.shape[0])
         self._C = np.zeros(2 * self.TP.shape[0])
         self._dC = np.zeros(2 * self.TP.shape[0])
         self._y = None
-        self._plan = np.zeros(2)
+        self._plan = np.zeros(K.PLAN_SIZE)
         self._last = None     # (lmt cm, u, f) of the previous step call
         self._time = 0.0
 
@@ -150,7 +158,8 @@ class Model:
             raise ModelError(f"length is not finite ({length!r})")
         self._y = self.initial_state(length)
         self._last = (length * 100.0, min(1.0, max(0.0, float(activation))), float(frequency))
-        self._plan = np.zeros(2)
+        self._plan = np.zeros(K.PLAN_SIZE)
+        self._A = self._new_cache()
         self._time = 0.0
         return float(K.tendon(self.G, self._last[0], self._y[0])[0]) * self.f0
 
@@ -159,13 +168,28 @@ class Model:
         if self._y is None:
             raise ModelError("the model has no state yet: call reset(length) first")
         return {"y": self._y.copy(), "last": tuple(self._last), "time": self._time,
-                "plan": self._plan.copy()}
+                "plan": self._plan.copy(), "cache": self._A.copy()}
 
     def set_state(self, state: dict):
         self._y = np.array(state["y"], dtype=float, copy=True)
         self._last = tuple(state["last"])
         self._time = float(state["time"])
-        self._plan = np.array(state.get("plan", (0.0, 0.0)), dtype=float, copy=True)
+        self._plan, self._A = self._integrator_state(state)
+
+    def _new_cache(self):
+        return np.zeros(K.work_size(self.TP.shape[0], self.UT.shape[0]))
+
+    def _integrator_state(self, state):
+        """plan and Af cache from a saved state; a state without a usable
+        cache gets an empty one, refilled from y at the next step."""
+        plan = _plan_of(state)
+        A = self._new_cache()
+        cache = state.get("cache")
+        if cache is not None and np.shape(cache) == A.shape:
+            A[:] = cache
+        else:
+            plan[4] = 0.0
+        return plan, A
 
     @property
     def state_vector(self):
@@ -218,21 +242,24 @@ class Model:
         u = np.clip(activation, 0.0, 1.0)
         if state is not None:
             y = np.array(state["y"], dtype=float, copy=True)
-            plan = np.array(state.get("plan", (0.0, 0.0)), dtype=float, copy=True)
+            plan, A = self._integrator_state(state)
         else:
             y = self.initial_state(length[0])
-            plan = np.zeros(2)
+            plan = np.zeros(K.PLAN_SIZE)
+            A = self._new_cache()
         if mode == "fast":
             n = time.shape[0]
             of = np.empty(n)
             oL = np.empty(n)
             oV = np.empty(n)
             K.fast_run(time, lmt, u, frequency, y, self.G, self.TP, self.UT, self.UP,
-                       self.UTHR, self.hmax, of, oL, oV, plan)
+                       self.UTHR, self.hmax, of, oL, oV, plan, A)
         else:
             of, oL, oV, y = self._reference(time, lmt, u, frequency, y)
+            plan[4] = 0.0    # the fast mode's Af cache is refilled from y
         self._y = y
         self._plan = plan
+        self._A = A
         self._last = (lmt[-1], u[-1], frequency[-1])
         self._time = float(time[-1])
         return self._result(time, of, oL, oV, u, frequency)
