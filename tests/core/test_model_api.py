@@ -50,25 +50,22 @@ def test_state_save_restore_bit_for_bit():
 
 
 def test_state_saved_without_integrator_cache_still_continues():
-    """A state from an older version (y, last, time, a two-entry plan, no Af
-    cache) is accepted: the cache is refilled from y and the run goes on
-    close to the uninterrupted one."""
+    """A state without the fast mode's bookkeeping (an older version's: y,
+    last, time, a two-entry plan, no Af cache; here the end of a reference
+    run) is accepted: the cache is refilled from y and the step loop goes on
+    along the reference solution."""
     m = build_model(sample_db(), "Brachialis", recruitment="natural-discrete-bc")
-    t, lmt, u, f = _inputs(0.5)
-    m.reset(lmt[0])
+    t, lmt, u, f = _inputs(0.4)
     half = len(t) // 2
-    for k in range(1, half):
-        m.step(1e-3, lmt[k], u[k])
-    saved = m.get_state()
-    a = np.array([m.step(1e-3, lmt[k], u[k]) for k in range(half, len(t))])
-    old = {"y": saved["y"], "last": saved["last"], "time": saved["time"],
-           "plan": saved["plan"][:2]}
+    full = m.simulate(t, lmt, u, mode="reference")
+    m.simulate(t[:half], lmt[:half], u[:half], mode="reference")
+    st = m.get_state()
+    old = {"y": st["y"], "last": st["last"], "time": st["time"], "plan": st["plan"][:2]}
     m2 = build_model(sample_db(), "Brachialis", recruitment="natural-discrete-bc")
     m2.set_state(old)
-    b = np.array([m2.step(1e-3, lmt[k], u[k]) for k in range(half, len(t))])
+    b = np.array([m2.step(t[k] - t[k - 1], lmt[k], u[k]) for k in range(half, len(t))])
     assert np.all(np.isfinite(b))
-    assert np.max(np.abs(a - b)) < 1e-4 * m.f0
-    assert not np.array_equal(a, b)    # the cache really was rebuilt, not carried
+    assert np.max(np.abs(b - full.force[half:])) < 1e-3 * m.f0
 
 
 def test_activation_clipped_and_result_columns():

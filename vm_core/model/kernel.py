@@ -15,10 +15,14 @@ State vector layout (both integrators use the same one)::
     y[3 + nt + 4 j + 0..3]   f_int, f_eff, S, Leff of unit j
 
 Two integrators share the helpers: ``ref_rhs``/``ref_jac`` (right-hand side and
-analytic Jacobian for scipy's Radau) and ``fast_run``/``fast_step`` (fixed-step
-semi-implicit scheme: unit filters advanced exactly with frozen time constants
-in two half steps (Strang splitting), the stiff (L, V) pair by an L-stable
-SDIRK2 with Newton on the 2x2 system).
+analytic Jacobian for scipy's BDF / Radau) and ``fast_run``/``fast_advance``
+(fixed-step semi-implicit scheme, staggered Strang splitting: one pass over
+the units per step advances their filters exactly with frozen time constants
+from the middle of the previous step to the middle of this one and gathers
+the per-type force coefficients there; the stiff (L, V) pair is solved by an
+L-stable SDIRK2 with Newton on the 2x2 system, with substeps where its error
+estimate asks for them). Non-smooth events are located within a step:
+recruitment thresholds, the rise/fall switch, the sag switch.
 """
 import math
 
@@ -90,23 +94,6 @@ LCLAMP_HI = 3.0
 NF_MIN = 1e-3
 TF_MIN = 1e-6
 U_OFF = 1e-300
-
-
-@njit(cache=True, inline='always')
-def softplus(x):
-    if x > 30.0:
-        return x + math.log1p(math.exp(-x))
-    if x < -700.0:
-        return 0.0
-    return math.log1p(math.exp(x))
-
-
-@njit(cache=True, inline='always')
-def sigmoid(x):
-    if x >= 0.0:
-        return 1.0 / (1.0 + math.exp(-x))
-    e = math.exp(max(x, -700.0))
-    return e / (1.0 + e)
 
 
 @njit(cache=True, inline='always')
@@ -685,18 +672,87 @@ def cascade_sw(fint, feff, g0, sl, Trise, Tfall, tau):
     return cascade(fi, fe, g0 + sl * ts, sl, T2, tau - ts)
 
 
-@njit(cache=True)
-def unit_tf(tp, strat, fint, feff, fenv, Lc, af, uon):
-    if fint - feff >= 0.0:
-        Tf = tp[T_TF1] * Lc * Lc + tp[T_TF2] * fenv
+@njit(cache=True, inline='always')
+def cascade_a(fint, feff, g0, sl, T, tau, a):
+    """``cascade`` with its decay a = exp(-tau / T) given."""
+    sT = sl * T
+    d1 = fint - (g0 - sT)
+    d2 = feff - (g0 - 2.0 * sT)
+    g1 = g0 + sl * tau
+    return d1 * a + g1 - sT, (d2 + d1 * (tau / T)) * a + g1 - 2.0 * sT
+
+
+@njit(cache=True, inline='always')
+def cascade_m(fint, feff, g0, sl, Trise, Tfall, tau, Tm, am):
+    """``cascade_sw`` reusing a known decay: am = exp(-tau / Tm) for this tau
+    (Tm = 0: none known). Returns f_int, f_eff and the (T, decay) pair to
+    reuse for a next piece of the same length (T = 0 after a branch change)."""
+    d0 = fint - feff
+    rise = d0 >= 0.0
+    T = Trise if rise else Tfall
+    if T < TF_MIN:
+        T = TF_MIN
+    if T == Tm:
+        a = am
     else:
-        if strat == S_FES:
-            Tf = (tp[T_TF3] + tp[T_TF4] * uon) / Lc
+        a = math.exp(-tau / T)
+    fi, fe = cascade_a(fint, feff, g0, sl, T, tau, a)
+    d1 = fi - fe
+    if (d1 >= 0.0) == rise:
+        return fi, fe, T, a
+    ts = tau * d0 / (d0 - d1)
+    fi, fe = cascade(fint, feff, g0, sl, T, ts)
+    T2 = Tfall if rise else Trise
+    if T2 < TF_MIN:
+        T2 = TF_MIN
+    fi, fe = cascade(fi, fe, g0 + sl * ts, sl, T2, tau - ts)
+    return fi, fe, 0.0, 1.0
+
+
+@njit(cache=True, inline='always')
+def advance_piece(bc, fint, feff, Su, Ya, leff, ua, ub, tau, thr, fmin, kk, tfr, triseT, tf3,
+                  tf4, tfall, tp, nf_t, inv_t, Tm, am, om):
+    """A recruited-or-active unit's (f_int, f_eff) over one piece of linear
+    activation ua -> ub of length tau (a natural strategy): the envelope
+    target linear in time, its threshold crossing located exactly, the rise
+    time constant triseT while on (frozen over the unit interval), tfr while
+    off, the fall one tfall. Returns f_int, f_eff, 1 - Af (for the effective
+    length) and the decay to reuse (``cascade_m``)."""
+    if thr >= 1.0:
+        fi, fe, Tm, am = cascade_m(fint, feff, 0.0, 0.0, tfr, tfall, tau, Tm, am)
+        return fi, fe, om, Tm, am
+    su = (ub - ua) / tau
+    aon = ua >= thr
+    bon = ub >= thr
+    if aon == bon:
+        if aon:
+            fi, fe, Tm, am = cascade_m(fint, feff, fmin + kk * (ua - thr), kk * su, triseT,
+                                       tfall, tau, Tm, am)
         else:
-            Tf = (tp[T_TF3] + tp[T_TF4] * af) / Lc
-    if Tf < TF_MIN:
-        Tf = TF_MIN
-    return Tf
+            fi, fe, Tm, am = cascade_m(fint, feff, 0.0, 0.0, tfr, tfall, tau, Tm, am)
+        return fi, fe, om, Tm, am
+    # the threshold is crossed at ts: two sub-pieces; Af for the second one's
+    # fall branch from the state after the first
+    ts = (thr - ua) / (ub - ua) * tau
+    if ts < 0.0:
+        ts = 0.0
+    if ts > tau:
+        ts = tau
+    sl = kk * su
+    tf2 = tp[T_TF2]
+    if aon:
+        g0 = fmin + kk * (ua - thr)
+        fenv = g0 + 0.5 * sl * ts
+        fi, fe = cascade_sw(fint, feff, g0, sl, tfr + tf2 * fenv, tfall, ts)
+        af2, om = unit_af(bc, fe, Su, Ya, leff, tp, nf_t, inv_t)
+        fi, fe = cascade_sw(fi, fe, 0.0, 0.0, tfr, tf3 + tf4 * af2, tau - ts)
+    else:
+        fi, fe = cascade_sw(fint, feff, 0.0, 0.0, tfr, tfall, ts)
+        g0 = fmin
+        fenv = g0 + 0.5 * sl * (tau - ts)
+        af2, om = unit_af(bc, fe, Su, Ya, leff, tp, nf_t, inv_t)
+        fi, fe = cascade_sw(fi, fe, g0, sl, tfr + tf2 * fenv, tf3 + tf4 * af2, tau - ts)
+    return fi, fe, om, 0.0, 1.0
 
 
 @njit(cache=True, inline='always')
@@ -726,10 +782,13 @@ def type_nf(tp, Lx):
     return nf, -tp[T_NF1] / (Lx * Lx)
 
 
-# layout of the work array AC (see work_size): [0, 2 nt) aggregates A,
-# then 4 entries per unit: Af, 1 - Af, dAf/dL and dAf/dt at the middle of the step,
-# then 2 per fiber type: FL and dFL/dL at Lref (the (L, V) solve takes FL
-# linear in L - Lref over a step)
+# layout of the work array A (see work_size): [0, 2 nt) the per-type
+# aggregates, [2 nt, 3 nt) Y at the middle of the unit interval, [3 nt, 4 nt)
+# dY/dt, then 4 entries per unit (the Af cache): Af, 1 - Af, dAf/dL, dAf/dt,
+# then 2 per fiber type: FL and dFL/dL (the (L, V) solve takes FL linear in L)
+UNIT_OFF = 4
+
+
 @njit(cache=True, inline='always')
 def unit_af(bc, fe, Su, Yu, leff, tp, nf_t, inv_t):
     """Af and 1 - Af of one unit from its f_eff, sag S and yield Y (SPEC 4):
@@ -751,182 +810,50 @@ def unit_af(bc, fe, Su, Yu, leff, tp, nf_t, inv_t):
 
 @njit(cache=True)
 def work_size(nt, nu):
-    return 4 * nt + 4 * nu
+    return (UNIT_OFF + 2) * nt + 4 * nu
+
+
+@njit(cache=True, inline='always')
+def ueff_advance(Ueff, ua, ub, tau):
+    """Natural Continuous: Ueff over tau with U linear from ua to ub (exact,
+    T_U by the direction at the middle of the piece)."""
+    TU = 0.03 if 0.5 * (ua + ub) >= Ueff else 0.15
+    sT = (ub - ua) / tau * TU
+    return (Ueff - (ua - sT)) * math.exp(-tau / TU) + ub - sT
 
 
 @njit(cache=True)
-def units_advance(h, L, V, ua, ub, fst, y, G, TP, UT, UP, UTHR, AC, use_cache, Lref, tx):
-    """Advance Y, Ueff and every unit's filters over h with (L, V) frozen,
-    the activation going linearly from ua to ub (recruitment thresholds are
-    located exactly), and the time constants frozen (exact solutions).
-    use_cache: Af of each unit is taken from AC (computed by ``aggregates``
-    at fascicle length Lref, tx seconds before the middle of this step;
-    linear in L - Lref and in time)."""
-    strat = int(G[G_STRAT])
-    nt = TP.shape[0]
-    nu = UT.shape[0]
-    base = 3 + nt
-    off = 2 * nt
-    Lc, dLc = clampL(L)
-    um = 0.5 * (ua + ub)
-    su = (ub - ua) / h
-    dl = L - Lref
-    bc = strat == S_BC
-    fes = strat == S_FES
-    if strat == S_NC:
-        Ueff = y[2]
-        TU = 0.03 if um >= Ueff else 0.15
-        sT = su * TU
-        d = Ueff - (ua - sT)
-        y[2] = d * math.exp(-h / TU) + ub - sT
-    icur = -1
-    tp = TP[0]
-    hs = False
-    Yu = 1.0
-    tfr = 0.0
-    tf2 = 0.0
-    tf3 = 0.0
-    tf4 = 0.0
-    nf_t = 1.0
-    inv_t = 1.0
-    eS = 1.0
-    aS1 = 0.0
-    aS2 = 0.0
-    eL = 0.0
-    fmin = 0.0
-    fdel = 0.0
-    fenv_fes = 0.0
-    uon = 1.0 if um > 0.0 else 0.0
-    for j in range(nu):
-        i = UT[j]
-        if i != icur:
-            icur = i
-            tp = TP[i]
-            hs = tp[T_HASSAG] > 0.5
-            Yu = y[3 + i] if tp[T_HASYIELD] > 0.5 else 1.0
-            tfr = tp[T_TF1] * Lc * Lc
-            tf2 = tp[T_TF2]
-            tf3 = tp[T_TF3] / Lc
-            tf4 = tp[T_TF4] / Lc
-            nf_t, dnf_ = type_nf(tp, Lc)
-            inv_t = 1.0 / (tp[T_AF] * nf_t)
-            eS = math.exp(-h / tp[T_TS]) if hs else 1.0
-            aS1 = tp[T_AS1]
-            aS2 = tp[T_AS2]
-            eL = 2.0 * h / tp[T_TL]
-            fmin = tp[T_FMIN]
-            fdel = tp[T_FMAX] - tp[T_FMIN]
-            if fes:
-                fenv_fes = fst / tp[T_F05]
-                if fenv_fes < 0.0:
-                    fenv_fes = 0.0
-        k = base + 4 * j
-        fint = y[k]
-        feff = y[k + 1]
-        S = y[k + 2]
-        thr = UTHR[j]
-        om = 1.0
-        if fes:
-            fenv = fenv_fes
-            fi, fe = cascade_sw(fint, feff, ua, su, tfr + tf2 * fenv,
-                                (tp[T_TF3] + tp[T_TF4] * uon) / Lc, h)
-        elif fint == 0.0 and feff == 0.0 and (thr >= 1.0 or (ua < thr and ub < thr)):
-            # at rest and not recruited over the step: f_int = f_eff = 0 stay 0
-            fi = 0.0
-            fe = 0.0
-            fenv = 0.0
-        else:
-            if use_cache:
-                rate = AC[off + 4 * j + 3] * tx
-                af = AC[off + 4 * j] + rate
-                om = AC[off + 4 * j + 1] - rate
-                if not bc:
-                    af += AC[off + 4 * j + 2] * dl
-            else:
-                Su = S if hs else 1.0
-                af, om = unit_af(bc, feff, Su, Yu, y[k + 3] if bc else 1.0, tp, nf_t, inv_t)
-            tfall = tf3 + tf4 * af
-            if thr >= 1.0:
-                fenv = 0.0
-                fi, fe = cascade_sw(fint, feff, 0.0, 0.0, tfr, tfall, h)
-            else:
-                kk = fdel / (1.0 - thr)
-                aon = ua >= thr
-                bon = ub >= thr
-                if aon == bon:
-                    if aon:
-                        g0 = fmin + kk * (ua - thr)
-                        sl = kk * su
-                        fenv = g0 + 0.5 * sl * h
-                    else:
-                        g0 = 0.0
-                        sl = 0.0
-                        fenv = 0.0
-                    fi, fe = cascade_sw(fint, feff, g0, sl, tfr + tf2 * fenv, tfall, h)
-                else:
-                    ts = (thr - ua) / (ub - ua) * h
-                    if ts < 0.0:
-                        ts = 0.0
-                    if ts > h:
-                        ts = h
-                    sl = kk * su
-                    Su = S if hs else 1.0
-                    # piece 1 [0, ts], piece 2 [ts, h]; Af for the second
-                    # piece's fall branch from the state after the first
-                    if aon:
-                        g0 = fmin + kk * (ua - thr)
-                        fenv = g0 + 0.5 * sl * ts
-                        fi, fe = cascade_sw(fint, feff, g0, sl, tfr + tf2 * fenv, tfall, ts)
-                        af2, om = unit_af(bc, fe, Su, Yu, y[k + 3] if bc else 1.0, tp, nf_t,
-                                          inv_t)
-                        fi, fe = cascade_sw(fi, fe, 0.0, 0.0, tfr, tf3 + tf4 * af2, h - ts)
-                    else:
-                        fi, fe = cascade_sw(fint, feff, 0.0, 0.0, tfr, tfall, ts)
-                        g0 = fmin
-                        fenv = g0 + 0.5 * sl * (h - ts)
-                        af2, om = unit_af(bc, fe, Su, Yu, y[k + 3] if bc else 1.0, tp, nf_t,
-                                          inv_t)
-                        fi, fe = cascade_sw(fi, fe, g0, sl, tfr + tf2 * fenv, tf3 + tf4 * af2,
-                                            h - ts)
-                    fenv = envelope(tp, thr, um)
-        y[k] = fi
-        y[k + 1] = fe
-        if hs:
-            if fes:
-                on = fenv > 0.1
-            else:
-                on = feff >= 0.1
-            aS = aS2 if on else aS1
-            y[k + 2] = aS + (S - aS) * eS
-        if bc:
-            Leff = y[k + 3]
-            e = L - Leff
-            y[k + 3] = L - e / math.sqrt(1.0 + e * e * eL / max(om, U_OFF))
-    for i in range(nt):
-        tp = TP[i]
-        if tp[T_HASYIELD] > 0.5:
-            yt = 1.0 - tp[T_CY] * (1.0 - math.exp(-abs(V) / tp[T_VY]))
-            y[3 + i] = yt + (y[3 + i] - yt) * math.exp(-h / tp[T_TY])
+def units_pass(tau1, tau2, L, V, ua, uk, ub, f_adv, f_new, y, G, TP, UT, UP, UTHR, A, dA, C, dC,
+               use_cache, Lref, tx):
+    """The unit side of one step, in one pass over the units (staggered Strang
+    splitting: the unit filters live at the middles of the (L, V) steps).
 
-
-@njit(cache=True)
-def aggregates(L, V, um, fst, y, G, TP, UT, UP, UTHR, A, dA, C, dC):
-    """Per fiber type coefficients of the CE force for the (L, V) solve, at the
-    state y (the middle of the step), with their rates of change in time:
-    discrete / continuous: Fce = Fpe1 + sum_i a_i (Fpe2 + FLFV_i)
-    FES: Fce = sum_i a_i FLFV_i + max(0, Fpe1 + Fpe2 sum_i c_i)
-    a_i = A[i] + dA[i] (L - Lref) + A[nt + i] tau,  c_i likewise with C, dC.
-    Each unit's Af, 1 - Af and dAf/dL are left in A[2 nt + 3 j + 0..2].
+    1. Advance Y, Ueff and every unit's filters over tau = tau1 + tau2 with
+       (L, V) frozen, the activation linear from ua to uk over tau1 (up to the
+       sample between two steps), then to ub over tau2 (recruitment
+       thresholds located exactly, a change of the rise/fall branch located),
+       time constants frozen (exact solutions). Af for the fall branch and the effective
+       length: from the cache in A (computed tau / 2 - tx before the middle
+       of this interval at fascicle length Lref, linear in time and in L) if
+       use_cache, else from the state.
+    2. At the new state (activation ub, frequency f_new) the per fiber type
+       coefficients of the CE force for the (L, V) solve, with their rates:
+       discrete / continuous: Fce = Fpe1 + sum_i a_i (Fpe2 + FLFV_i)
+       FES: Fce = sum_i a_i FLFV_i + max(0, Fpe1 + Fpe2 sum_i c_i)
+       a_i = A[i] + dA[i] (L - L_now) + A[nt + i] t,  c_i likewise with C, dC;
+       and each unit's Af, 1 - Af, dAf/dL, dAf/dt as the next cache.
     """
     strat = int(G[G_STRAT])
     nt = TP.shape[0]
     nu = UT.shape[0]
     base = 3 + nt
-    off = 2 * nt
+    off = UNIT_OFF * nt
     bc = strat == S_BC
     fes = strat == S_FES
     nc = strat == S_NC
     Lc, dLc = clampL(L)
+    tau = tau1 + tau2
+    dl = L - Lref
     for i in range(2 * nt):
         A[i] = 0.0
         dA[i] = 0.0
@@ -937,12 +864,31 @@ def aggregates(L, V, um, fst, y, G, TP, UT, UP, UTHR, A, dA, C, dC):
         fl, dfl = fl_part(TP[i], Lc, dLc)
         A[ofl + 2 * i] = fl
         A[ofl + 2 * i + 1] = dfl
-    Ueff = y[2]
-    D = 0.0
-    nrec = 0
-    dUe = 0.0
+    # yield (one per fiber type, depends on V only): the units advance with its
+    # value at the middle of the interval, the new Af takes the new value
+    for i in range(nt):
+        if TP[i, T_HASYIELD] > 0.5:
+            yo = y[3 + i]
+            yt = 1.0 - TP[i, T_CY] * (1.0 - math.exp(-abs(V) / TP[i, T_VY]))
+            yn = yt + (yo - yt) * math.exp(-tau / TP[i, T_TY])
+            y[3 + i] = yn
+            A[2 * nt + i] = 0.5 * (yo + yn)
+            A[3 * nt + i] = (yt - yn) / TP[i, T_TY]     # dY/dt at the new state
+        else:
+            A[2 * nt + i] = 1.0
+            A[3 * nt + i] = 0.0
+    D = 1.0
     dD = 0.0
+    dUe = 0.0
+    Ueff = 0.0
     if nc:
+        Ueff = y[2]
+        if tau1 > 0.0:
+            Ueff = ueff_advance(Ueff, ua, uk, tau1)
+        Ueff = ueff_advance(Ueff, uk, ub, tau2)
+        y[2] = Ueff
+        D = 0.0
+        nrec = 0
         for j in range(nu):
             if Ueff >= UTHR[j]:
                 D += Ueff - UTHR[j]
@@ -951,13 +897,14 @@ def aggregates(L, V, um, fst, y, G, TP, UT, UP, UTHR, A, dA, C, dC):
         if D == 0.0:
             D = 1.0
             dD = 0.0
-        TU = 0.03 if um >= Ueff else 0.15
-        dUe = (um - Ueff) / TU
+        TU = 0.03 if ub >= Ueff else 0.15
+        dUe = (ub - Ueff) / TU
     icur = -1
     tp = TP[0]
     hs = False
     hy = False
-    Yu = 1.0
+    Ya = 1.0
+    Yn = 1.0
     dY = 0.0
     tfr = 0.0
     tf2 = 0.0
@@ -966,8 +913,17 @@ def aggregates(L, V, um, fst, y, G, TP, UT, UP, UTHR, A, dA, C, dC):
     nf_t = 1.0
     dnf_t = 0.0
     inv_t = 1.0
-    fenv_fes = 0.0
-    uon = 1.0 if um > 0.0 else 0.0
+    eS = 1.0
+    aS1 = 0.0
+    aS2 = 0.0
+    iTS = 0.0
+    eL = 0.0
+    fmin = 0.0
+    fdel = 0.0
+    fenv_a = 0.0
+    fenv_n = 0.0
+    uon_n = 1.0 if ub > 0.0 else 0.0
+    same = tau1 == tau2
     for j in range(nu):
         i = UT[j]
         if i != icur:
@@ -975,11 +931,9 @@ def aggregates(L, V, um, fst, y, G, TP, UT, UP, UTHR, A, dA, C, dC):
             tp = TP[i]
             hs = tp[T_HASSAG] > 0.5
             hy = tp[T_HASYIELD] > 0.5
-            Yu = y[3 + i] if hy else 1.0
-            dY = 0.0
-            if hy:
-                yt = 1.0 - tp[T_CY] * (1.0 - math.exp(-abs(V) / tp[T_VY]))
-                dY = (yt - y[3 + i]) / tp[T_TY]
+            Ya = A[2 * nt + i]
+            Yn = y[3 + i] if hy else 1.0
+            dY = A[3 * nt + i]
             tfr = tp[T_TF1] * Lc * Lc
             tf2 = tp[T_TF2]
             tf3 = tp[T_TF3] / Lc
@@ -987,52 +941,130 @@ def aggregates(L, V, um, fst, y, G, TP, UT, UP, UTHR, A, dA, C, dC):
             nf_t, dnf_t = type_nf(tp, Lc)
             dnf_t *= dLc
             inv_t = 1.0 / (tp[T_AF] * nf_t)
+            iTS = 1.0 / tp[T_TS] if hs else 0.0
+            eS = math.exp(-tau * iTS) if hs else 1.0
+            aS1 = tp[T_AS1]
+            aS2 = tp[T_AS2]
+            eL = 2.0 * tau / tp[T_TL]
+            fmin = tp[T_FMIN]
+            fdel = tp[T_FMAX] - tp[T_FMIN]
             if fes:
-                fenv_fes = fst / tp[T_F05]
-                if fenv_fes < 0.0:
-                    fenv_fes = 0.0
+                fenv_a = f_adv / tp[T_F05]
+                if fenv_a < 0.0:
+                    fenv_a = 0.0
+                fenv_n = f_new / tp[T_F05]
+                if fenv_n < 0.0:
+                    fenv_n = 0.0
         k = base + 4 * j
+        ku = off + 4 * j
         fint = y[k]
         feff = y[k + 1]
         S = y[k + 2]
-        Su = S if hs else 1.0
+        thr = UTHR[j]
+        om = 1.0
+        # ---- 1. advance over tau1 + tau2
         if fes:
-            fenv = fenv_fes
-            fa = fenv
+            # the target is U itself; the rise time constant at the frequency
+            # (the fall branch's Af is 1 while U > 0: U > 0 within a piece
+            # unless it is 0 at both ends)
+            trT = tfr + tf2 * fenv_a
+            fi = fint
+            fe = feff
+            Tm = 0.0
+            am = 1.0
+            if tau1 > 0.0:
+                tfT = (tp[T_TF3] + (tp[T_TF4] if ua > 0.0 or uk > 0.0 else 0.0)) / Lc
+                fi, fe, Tm, am = cascade_m(fi, fe, ua, (uk - ua) / tau1, trT, tfT, tau1, 0.0, 1.0)
+            if not same:
+                Tm = 0.0
+            tfT = (tp[T_TF3] + (tp[T_TF4] if uk > 0.0 or ub > 0.0 else 0.0)) / Lc
+            fi, fe, Tm, am = cascade_m(fi, fe, uk, (ub - uk) / tau2, trT, tfT, tau2, Tm, am)
+        elif fint == 0.0 and feff == 0.0 and (thr >= 1.0 or (ua < thr and uk < thr and ub < thr)):
+            # at rest and not recruited over the interval: f_int = f_eff = 0 stay 0
+            fi = 0.0
+            fe = 0.0
         else:
-            fa = feff
-        if fa <= 0.0 or Su <= 0.0 or Yu <= 0.0:
+            Su = S if hs else 1.0
+            leff = y[k + 3] if bc else 1.0
+            if use_cache:
+                rate = A[ku + 3] * tx
+                af = A[ku] + rate
+                om = A[ku + 1] - rate
+                if not bc:
+                    af += A[ku + 2] * dl
+            else:
+                af, om = unit_af(bc, feff, Su, Ya, leff, tp, nf_t, inv_t)
+            tfall = tf3 + tf4 * af
+            kk = fdel / (1.0 - thr) if thr < 1.0 else 0.0
+            # the rise time constant frozen over the interval, at its middle
+            triseT = tfr + tf2 * envelope(tp, thr, uk)
+            fi = fint
+            fe = feff
+            Tm = 0.0
+            am = 1.0
+            if tau1 > 0.0:
+                fi, fe, om, Tm, am = advance_piece(bc, fi, fe, Su, Ya, leff, ua, uk, tau1, thr,
+                                                   fmin, kk, tfr, triseT, tf3, tf4, tfall, tp,
+                                                   nf_t, inv_t, 0.0, 1.0, om)
+            if not same:
+                Tm = 0.0
+            fi, fe, om, Tm, am = advance_piece(bc, fi, fe, Su, Ya, leff, uk, ub, tau2, thr, fmin,
+                                               kk, tfr, triseT, tf3, tf4, tfall, tp, nf_t,
+                                               inv_t, Tm, am, om)
+        y[k] = fi
+        y[k + 1] = fe
+        if hs:
+            if fes:
+                on = fenv_a > 0.1
+            else:
+                on = feff >= 0.1
+            aSx = aS2 if on else aS1
+            if not fes and on != (fe >= 0.1):
+                # f_eff crosses 0.1 within the interval: switch the sag target there
+                ts = tau * (0.1 - feff) / (fe - feff)
+                S = aSx + (S - aSx) * math.exp(-ts * iTS)
+                aSx = aS1 if on else aS2
+                S = aSx + (S - aSx) * math.exp(-(tau - ts) * iTS)
+            else:
+                S = aSx + (S - aSx) * eS
+            y[k + 2] = S
+        if bc:
+            e = L - y[k + 3]
+            y[k + 3] = L - e / math.sqrt(1.0 + e * e * eL / max(om, U_OFF))
+        # ---- 2. the new state's Af and the aggregates
+        fint = fi
+        feff = fe
+        Su = S if hs else 1.0
+        fa = fenv_n if fes else feff
+        if fa <= 0.0 or Su <= 0.0 or Yn <= 0.0:
             # Af = 0 and all its derivatives vanish: no contribution
-            A[off + 4 * j] = 0.0
-            A[off + 4 * j + 1] = 1.0
-            A[off + 4 * j + 2] = 0.0
-            A[off + 4 * j + 3] = 0.0
+            A[ku] = 0.0
+            A[ku + 1] = 1.0
+            A[ku + 2] = 0.0
+            A[ku + 3] = 0.0
             continue
         if bc:
             Leff = y[k + 3]
             Lx = Leff if Leff > LCLAMP_LO else LCLAMP_LO
             nfu, dn = type_nf(tp, Lx)
-            x = Yu * Su * fa / (tp[T_AF] * nfu)
+            x = Yn * Su * fa / (tp[T_AF] * nfu)
             dnfu = 0.0
         else:
             nfu = nf_t
             dnfu = dnf_t
-            x = Yu * Su * fa * inv_t
+            x = Yn * Su * fa * inv_t
         af, om, q, lz = af_from_x(x, nfu)
         dq_common = om * nfu * q
         aL = om * q * (lz - 1.0) * dnfu
-        A[off + 4 * j] = af
-        A[off + 4 * j + 1] = om
-        A[off + 4 * j + 2] = aL
-        # rates of the unit states at y
+        # rates of the unit states
         if fint - feff >= 0.0:
             if fes:
-                fenv = fenv_fes
+                fenv = fenv_n
             else:
-                fenv = envelope(tp, UTHR[j], um)
+                fenv = envelope(tp, thr, ub)
             Tf = tfr + tf2 * fenv
         elif fes:
-            Tf = (tp[T_TF3] + tp[T_TF4] * uon) / Lc
+            Tf = (tp[T_TF3] + tp[T_TF4] * uon_n) / Lc
         else:
             Tf = tf3 + tf4 * af
         if Tf < TF_MIN:
@@ -1041,19 +1073,22 @@ def aggregates(L, V, um, fst, y, G, TP, UT, UP, UTHR, A, dA, C, dC):
         dsy = 0.0
         if hs:
             if fes:
-                on = fenv_fes > 0.1
+                on = fenv_n > 0.1
             else:
                 on = feff >= 0.1
-            aS = tp[T_AS2] if on else tp[T_AS1]
-            dsy = dq_common / S * (aS - S) / tp[T_TS]
+            aSx = aS2 if on else aS1
+            dsy = dq_common / S * (aSx - S) * iTS
         if hy:
-            dsy += dq_common / Yu * dY
+            dsy += dq_common / Yn * dY
         if fes:
-            A[off + 4 * j + 3] = dsy
+            daf = dsy
         else:
             daf = dq_common / feff * dfe + dsy
-            A[off + 4 * j + 3] = daf
-        if nc and Ueff < UTHR[j]:
+        A[ku] = af
+        A[ku + 1] = om
+        A[ku + 2] = aL
+        A[ku + 3] = daf
+        if nc and Ueff < thr:
             continue
         p = UP[j]
         if fes:
@@ -1063,18 +1098,16 @@ def aggregates(L, V, um, fst, y, G, TP, UT, UP, UTHR, A, dA, C, dC):
             dC[i] += p * aL
             A[nt + i] += p * (dfe * af + feff * dsy)
             C[nt + i] += p * dsy
+        elif nc:
+            w = Ueff * (Ueff - thr) / D
+            dw = ((Ueff - thr) / D + Ueff * (1.0 / D - (Ueff - thr) * dD / (D * D))) * dUe
+            A[i] += w * af
+            dA[i] += w * aL
+            A[nt + i] += w * daf + dw * af
         else:
-            if nc:
-                w = Ueff * (Ueff - UTHR[j]) / D
-                dw = ((Ueff - UTHR[j]) / D + Ueff * (1.0 / D - (Ueff - UTHR[j]) * dD / (D * D))) * dUe
-                A[i] += w * af
-                dA[i] += w * aL
-                A[nt + i] += w * daf + dw * af
-            else:
-                A[i] += af * p
-                dA[i] += aL * p
-                A[nt + i] += daf * p
-
+            A[i] += af * p
+            dA[i] += aL * p
+            A[nt + i] += daf * p
 
 
 @njit(cache=True, inline='always')
@@ -1175,9 +1208,11 @@ LV_TOL = 2e-4
 LV_MAXSUB = 32
 LV_KMIN = 20.0     # F0/L0: the stiffness floor of the estimate (a slack tendon)
 # plan[0] input velocity, [1] refinement time left, [2] last acceleration,
-# [3] the fascicle length of the Af cache, [4] 1 once the cache is filled,
-# [5] the time from the cache's computation to the end of the last step
-PLAN_SIZE = 6
+# [3] the fascicle length of the Af cache, [4] 1 once the unit filters are
+# staggered (at the middle of the last step) and the cache filled, [5] the
+# time from the unit filters to the end of the last step, [6], [7] the
+# activation and frequency at the unit filters' time
+PLAN_SIZE = 8
 
 
 @njit(cache=True)
@@ -1213,25 +1248,29 @@ def lv_sdirk(h, nlv, Ln, Vn, an, lmt0, lmt1, Lref, G, TP, A, dA, C, dC, fes):
 def fast_step(h, lmt0, lmt1, u0, u1, f0, f1, y, G, TP, UT, UP, UTHR, A, dA, C, dC, plan):
     """One internal step of length h; inputs go linearly from (lmt0, u0, f0)
     to (lmt1, u1, f1). y, the cache A and plan are updated in place. Returns
-    the (L, V) error estimate of the step taken in one piece (see LV_TOL)."""
-    if plan[4] < 0.5:
-        # the units' Af cache (part of the state) starts at the initial state
-        aggregates(y[0], y[1], u0, f0, y, G, TP, UT, UP, UTHR, A, dA, C, dC)
-        plan[3] = y[0]
-        plan[4] = 1.0
-        plan[5] = 0.0
-    # half step of the unit filters, (L, V) frozen at the start; Af of the
-    # fall branch and of the effective length from the cache (the middle of
-    # the previous step, linear in L)
+    the (L, V) error estimate of the step taken in one piece (see LV_TOL).
+
+    Staggered Strang splitting: the unit filters are advanced from the middle
+    of the previous step to the middle of this one (the first step after a
+    reset: from its start), (L, V) frozen at the start of the step; then
+    (L, V) over the step by SDIRK2 with the unit aggregates of the middle,
+    linear in time and in L."""
     uh = 0.5 * (u0 + u1)
-    fm = f0 + 0.25 * (f1 - f0)
-    units_advance(0.5 * h, y[0], y[1], u0, uh, fm, y, G, TP, UT, UP, UTHR, A, True, plan[3],
-                  plan[5] + 0.25 * h)
-    # (L, V) by SDIRK2, the unit aggregates taken at the middle of the step
-    # and varied linearly in time
+    fh = 0.5 * (f0 + f1)
+    if plan[4] < 0.5:
+        # the unit filters are at the start of this step (a fresh state)
+        units_pass(0.0, 0.5 * h, y[0], y[1], u0, u0, uh, f0 + 0.25 * (f1 - f0), fh, y, G, TP,
+                   UT, UP, UTHR, A, dA, C, dC, False, y[0], 0.0)
+    else:
+        t1 = plan[5]
+        units_pass(t1, 0.5 * h, y[0], y[1], plan[6], u0, uh, f0, fh, y, G, TP, UT, UP, UTHR, A,
+                   dA, C, dC, True, plan[3], 0.5 * (t1 + 0.5 * h))
     Lref = y[0]
-    aggregates(Lref, y[1], uh, 0.5 * (f0 + f1), y, G, TP, UT, UP, UTHR, A, dA, C, dC)
     plan[3] = Lref
+    plan[4] = 1.0
+    plan[5] = 0.5 * h
+    plan[6] = uh
+    plan[7] = fh
     fes = int(G[G_STRAT]) == S_FES
     an = plan[2]
     Ln, Vn, a, est = lv_sdirk(h, 1, y[0], y[1], an, lmt0, lmt1, Lref, G, TP, A, dA, C, dC, fes)
@@ -1247,21 +1286,7 @@ def fast_step(h, lmt0, lmt1, u0, u1, f0, f1, y, G, TP, UT, UP, UTHR, A, dA, C, d
     y[0] = Ln
     y[1] = Vn
     plan[2] = a
-    # second half step of the unit filters, (L, V) at the end
-    fm = f0 + 0.75 * (f1 - f0)
-    units_advance(0.5 * h, y[0], y[1], uh, u1, fm, y, G, TP, UT, UP, UTHR, A, True, Lref,
-                  0.25 * h)
-    plan[5] = 0.5 * h
     return est1
-
-
-@njit(cache=True)
-def fce_now(lmt, U, fst, y, G, TP, UT, UP, UTHR):
-    n = y.shape[0]
-    dy = np.empty(n)
-    J = np.empty((1, 1))
-    fse, fce = full_eval(lmt, U, fst, y, G, TP, UT, UP, UTHR, dy, J, False)
-    return fse
 
 
 KINK_TOL = 0.05     # L0/s: a change of input velocity larger than this ...
