@@ -673,64 +673,66 @@ def cascade_sw(fint, feff, g0, sl, Trise, Tfall, tau):
 
 
 @njit(cache=True, inline='always')
-def cascade_a(fint, feff, g0, sl, T, tau, a):
-    """``cascade`` with its decay a = exp(-tau / T) given."""
+def cascade_a(fint, feff, g0, sl, T, tau, x, a):
+    """``cascade`` with x = tau / T and its decay a = exp(-x) given."""
     sT = sl * T
     d1 = fint - (g0 - sT)
     d2 = feff - (g0 - 2.0 * sT)
     g1 = g0 + sl * tau
-    return d1 * a + g1 - sT, (d2 + d1 * (tau / T)) * a + g1 - 2.0 * sT
+    return d1 * a + g1 - sT, (d2 + d1 * x) * a + g1 - 2.0 * sT
 
 
 @njit(cache=True, inline='always')
-def cascade_m(fint, feff, g0, sl, Trise, Tfall, tau, Tm, am):
-    """``cascade_sw`` reusing a known decay: am = exp(-tau / Tm) for this tau
-    (Tm = 0: none known). Returns f_int, f_eff and the (T, decay) pair to
-    reuse for a next piece of the same length (T = 0 after a branch change)."""
+def cascade_m(fint, feff, g0, sl, Trise, Tfall, tau, Tm, xm, am):
+    """``cascade_sw`` reusing a known decay: xm = tau / Tm, am = exp(-xm) for
+    this tau (Tm = 0: none known). Returns f_int, f_eff and the (T, x, decay)
+    to reuse for a next piece of the same length (T = 0 after a branch change)."""
     d0 = fint - feff
     rise = d0 >= 0.0
     T = Trise if rise else Tfall
     if T < TF_MIN:
         T = TF_MIN
     if T == Tm:
+        x = xm
         a = am
     else:
-        a = math.exp(-tau / T)
-    fi, fe = cascade_a(fint, feff, g0, sl, T, tau, a)
+        x = tau / T
+        a = math.exp(-x)
+    fi, fe = cascade_a(fint, feff, g0, sl, T, tau, x, a)
     d1 = fi - fe
     if (d1 >= 0.0) == rise:
-        return fi, fe, T, a
+        return fi, fe, T, x, a
     ts = tau * d0 / (d0 - d1)
     fi, fe = cascade(fint, feff, g0, sl, T, ts)
     T2 = Tfall if rise else Trise
     if T2 < TF_MIN:
         T2 = TF_MIN
     fi, fe = cascade(fi, fe, g0 + sl * ts, sl, T2, tau - ts)
-    return fi, fe, 0.0, 1.0
+    return fi, fe, 0.0, 0.0, 1.0
 
 
 @njit(cache=True, inline='always')
-def advance_piece(bc, fint, feff, Su, Ya, leff, ua, ub, tau, thr, fmin, kk, tfr, triseT, tf3,
-                  tf4, tfall, tp, nf_t, inv_t, Tm, am, om):
+def advance_piece(bc, fint, feff, Su, Ya, leff, ua, ub, su, tau, thr, fmin, kk, tfr, triseT,
+                  tf3, tf4, tfall, tp, nf_t, inv_t, Tm, xm, am, om):
     """A recruited-or-active unit's (f_int, f_eff) over one piece of linear
     activation ua -> ub of length tau (a natural strategy): the envelope
     target linear in time, its threshold crossing located exactly, the rise
     time constant triseT while on (frozen over the unit interval), tfr while
-    off, the fall one tfall. Returns f_int, f_eff, 1 - Af (for the effective
-    length) and the decay to reuse (``cascade_m``)."""
+    off, the fall one tfall; su = (ub - ua) / tau, kk the envelope's slope.
+    Returns f_int, f_eff, 1 - Af (for the effective length) and the decay to
+    reuse (``cascade_m``)."""
     if thr >= 1.0:
-        fi, fe, Tm, am = cascade_m(fint, feff, 0.0, 0.0, tfr, tfall, tau, Tm, am)
-        return fi, fe, om, Tm, am
-    su = (ub - ua) / tau
+        fi, fe, Tm, xm, am = cascade_m(fint, feff, 0.0, 0.0, tfr, tfall, tau, Tm, xm, am)
+        return fi, fe, om, Tm, xm, am
     aon = ua >= thr
     bon = ub >= thr
     if aon == bon:
         if aon:
-            fi, fe, Tm, am = cascade_m(fint, feff, fmin + kk * (ua - thr), kk * su, triseT,
-                                       tfall, tau, Tm, am)
+            fi, fe, Tm, xm, am = cascade_m(fint, feff, fmin + kk * (ua - thr), kk * su, triseT,
+                                           tfall, tau, Tm, xm, am)
         else:
-            fi, fe, Tm, am = cascade_m(fint, feff, 0.0, 0.0, tfr, tfall, tau, Tm, am)
-        return fi, fe, om, Tm, am
+            fi, fe, Tm, xm, am = cascade_m(fint, feff, 0.0, 0.0, tfr, tfall, tau, Tm, xm, am)
+        return fi, fe, om, Tm, xm, am
     # the threshold is crossed at ts: two sub-pieces; Af for the second one's
     # fall branch from the state after the first
     ts = (thr - ua) / (ub - ua) * tau
@@ -752,7 +754,7 @@ def advance_piece(bc, fint, feff, Su, Ya, leff, ua, ub, tau, thr, fmin, kk, tfr,
         fenv = g0 + 0.5 * sl * (tau - ts)
         af2, om = unit_af(bc, fe, Su, Ya, leff, tp, nf_t, inv_t)
         fi, fe = cascade_sw(fi, fe, g0, sl, tfr + tf2 * fenv, tf3 + tf4 * af2, tau - ts)
-    return fi, fe, om, 0.0, 1.0
+    return fi, fe, om, 0.0, 0.0, 1.0
 
 
 @njit(cache=True, inline='always')
@@ -924,6 +926,8 @@ def units_pass(tau1, tau2, L, V, ua, uk, ub, f_adv, f_new, y, G, TP, UT, UP, UTH
     fenv_n = 0.0
     uon_n = 1.0 if ub > 0.0 else 0.0
     same = tau1 == tau2
+    su1 = (uk - ua) / tau1 if tau1 > 0.0 else 0.0
+    su2 = (ub - uk) / tau2
     for j in range(nu):
         i = UT[j]
         if i != icur:
@@ -961,6 +965,7 @@ def units_pass(tau1, tau2, L, V, ua, uk, ub, f_adv, f_new, y, G, TP, UT, UP, UTH
         feff = y[k + 1]
         S = y[k + 2]
         thr = UTHR[j]
+        kk = fdel / (1.0 - thr) if thr < 1.0 else 0.0    # the envelope's slope in U
         om = 1.0
         # ---- 1. advance over tau1 + tau2
         if fes:
@@ -971,14 +976,15 @@ def units_pass(tau1, tau2, L, V, ua, uk, ub, f_adv, f_new, y, G, TP, UT, UP, UTH
             fi = fint
             fe = feff
             Tm = 0.0
+            xm = 0.0
             am = 1.0
             if tau1 > 0.0:
                 tfT = (tp[T_TF3] + (tp[T_TF4] if ua > 0.0 or uk > 0.0 else 0.0)) / Lc
-                fi, fe, Tm, am = cascade_m(fi, fe, ua, (uk - ua) / tau1, trT, tfT, tau1, 0.0, 1.0)
+                fi, fe, Tm, xm, am = cascade_m(fi, fe, ua, su1, trT, tfT, tau1, 0.0, 0.0, 1.0)
             if not same:
                 Tm = 0.0
             tfT = (tp[T_TF3] + (tp[T_TF4] if uk > 0.0 or ub > 0.0 else 0.0)) / Lc
-            fi, fe, Tm, am = cascade_m(fi, fe, uk, (ub - uk) / tau2, trT, tfT, tau2, Tm, am)
+            fi, fe, Tm, xm, am = cascade_m(fi, fe, uk, su2, trT, tfT, tau2, Tm, xm, am)
         elif fint == 0.0 and feff == 0.0 and (thr >= 1.0 or (ua < thr and uk < thr and ub < thr)):
             # at rest and not recruited over the interval: f_int = f_eff = 0 stay 0
             fi = 0.0
@@ -995,22 +1001,22 @@ def units_pass(tau1, tau2, L, V, ua, uk, ub, f_adv, f_new, y, G, TP, UT, UP, UTH
             else:
                 af, om = unit_af(bc, feff, Su, Ya, leff, tp, nf_t, inv_t)
             tfall = tf3 + tf4 * af
-            kk = fdel / (1.0 - thr) if thr < 1.0 else 0.0
             # the rise time constant frozen over the interval, at its middle
-            triseT = tfr + tf2 * envelope(tp, thr, uk)
+            triseT = tfr + tf2 * (fmin + kk * (uk - thr)) if uk >= thr and thr < 1.0 else tfr
             fi = fint
             fe = feff
             Tm = 0.0
+            xm = 0.0
             am = 1.0
             if tau1 > 0.0:
-                fi, fe, om, Tm, am = advance_piece(bc, fi, fe, Su, Ya, leff, ua, uk, tau1, thr,
-                                                   fmin, kk, tfr, triseT, tf3, tf4, tfall, tp,
-                                                   nf_t, inv_t, 0.0, 1.0, om)
+                fi, fe, om, Tm, xm, am = advance_piece(bc, fi, fe, Su, Ya, leff, ua, uk, su1, tau1,
+                                                       thr, fmin, kk, tfr, triseT, tf3, tf4,
+                                                       tfall, tp, nf_t, inv_t, 0.0, 0.0, 1.0, om)
             if not same:
                 Tm = 0.0
-            fi, fe, om, Tm, am = advance_piece(bc, fi, fe, Su, Ya, leff, uk, ub, tau2, thr, fmin,
-                                               kk, tfr, triseT, tf3, tf4, tfall, tp, nf_t,
-                                               inv_t, Tm, am, om)
+            fi, fe, om, Tm, xm, am = advance_piece(bc, fi, fe, Su, Ya, leff, uk, ub, su2, tau2,
+                                                   thr, fmin, kk, tfr, triseT, tf3, tf4, tfall,
+                                                   tp, nf_t, inv_t, Tm, xm, am, om)
         y[k] = fi
         y[k + 1] = fe
         if hs:
@@ -1031,37 +1037,83 @@ def units_pass(tau1, tau2, L, V, ua, uk, ub, f_adv, f_new, y, G, TP, UT, UP, UTH
         if bc:
             e = L - y[k + 3]
             y[k + 3] = L - e / math.sqrt(1.0 + e * e * eL / max(om, U_OFF))
-        # ---- 2. the new state's Af and the aggregates
-        fint = fi
-        feff = fe
+        # ---- 2. the argument of the new state's Af (Af itself in a tight loop
+        # below, where the exponentials of successive units overlap)
         Su = S if hs else 1.0
-        fa = fenv_n if fes else feff
+        fa = fenv_n if fes else fe
         if fa <= 0.0 or Su <= 0.0 or Yn <= 0.0:
-            # Af = 0 and all its derivatives vanish: no contribution
+            A[ku] = 0.0     # Af = 0 and all its derivatives vanish
+            continue
+        if bc:
+            Leff = y[k + 3]
+            nfu, dn = type_nf(tp, Leff if Leff > LCLAMP_LO else LCLAMP_LO)
+            A[ku] = Yn * Su * fa / (tp[T_AF] * nfu)
+        else:
+            nfu = nf_t
+            A[ku] = Yn * Su * fa * inv_t
+        A[ku + 1] = nfu
+    # ---- 3. Af = 1 - exp(-x^nf): A[ku..] = Af, 1 - Af, nf x^nf, x^nf (ln x - 1)
+    for j in range(nu):
+        ku = off + 4 * j
+        x = A[ku]
+        if x > 0.0:
+            nfu = A[ku + 1]
+            af, om, q, lz = af_from_x(x, nfu)
+            A[ku] = af
+            A[ku + 1] = om
+            A[ku + 2] = q * nfu
+            A[ku + 3] = q * (lz - 1.0)
+        else:
             A[ku] = 0.0
             A[ku + 1] = 1.0
             A[ku + 2] = 0.0
             A[ku + 3] = 0.0
-            continue
-        if bc:
-            Leff = y[k + 3]
-            Lx = Leff if Leff > LCLAMP_LO else LCLAMP_LO
-            nfu, dn = type_nf(tp, Lx)
-            x = Yn * Su * fa / (tp[T_AF] * nfu)
-            dnfu = 0.0
-        else:
-            nfu = nf_t
-            dnfu = dnf_t
-            x = Yn * Su * fa * inv_t
-        af, om, q, lz = af_from_x(x, nfu)
-        dq_common = om * nfu * q
-        aL = om * q * (lz - 1.0) * dnfu
-        # rates of the unit states
+    # ---- 4. rates of the unit states, the cache and the aggregates
+    icur = -1
+    for j in range(nu):
+        i = UT[j]
+        if i != icur:
+            icur = i
+            tp = TP[i]
+            hs = tp[T_HASSAG] > 0.5
+            hy = tp[T_HASYIELD] > 0.5
+            Yn = y[3 + i] if hy else 1.0
+            dY = A[3 * nt + i]
+            tfr = tp[T_TF1] * Lc * Lc
+            tf2 = tp[T_TF2]
+            tf3 = tp[T_TF3] / Lc
+            tf4 = tp[T_TF4] / Lc
+            nf_t, dnf_t = type_nf(tp, Lc)
+            dnf_t *= dLc
+            iTS = 1.0 / tp[T_TS] if hs else 0.0
+            aS1 = tp[T_AS1]
+            aS2 = tp[T_AS2]
+            fmin = tp[T_FMIN]
+            fdel = tp[T_FMAX] - tp[T_FMIN]
+            if fes:
+                fenv_n = f_new / tp[T_F05]
+                if fenv_n < 0.0:
+                    fenv_n = 0.0
+        ku = off + 4 * j
+        qn = A[ku + 2]
+        if qn == 0.0:
+            continue    # no Af (the cache entries are all 0 but 1 - Af = 1)
+        af = A[ku]
+        om = A[ku + 1]
+        dq_common = om * qn
+        aL = 0.0 if bc else om * A[ku + 3] * dnf_t
+        k = base + 4 * j
+        fint = y[k]
+        feff = y[k + 1]
+        S = y[k + 2]
+        thr = UTHR[j]
         if fint - feff >= 0.0:
             if fes:
                 fenv = fenv_n
+            elif ub >= thr and thr < 1.0:
+                fenv = fmin + fdel / (1.0 - thr) * (ub - thr)
             else:
-                fenv = envelope(tp, thr, ub)
+                fenv = 0.0
             Tf = tfr + tf2 * fenv
         elif fes:
             Tf = (tp[T_TF3] + tp[T_TF4] * uon_n) / Lc
@@ -1084,8 +1136,6 @@ def units_pass(tau1, tau2, L, V, ua, uk, ub, f_adv, f_new, y, G, TP, UT, UP, UTH
             daf = dsy
         else:
             daf = dq_common / feff * dfe + dsy
-        A[ku] = af
-        A[ku + 1] = om
         A[ku + 2] = aL
         A[ku + 3] = daf
         if nc and Ueff < thr:
