@@ -130,6 +130,9 @@ def pe1(G, L, V):
 @njit(cache=True, inline='always')
 def pe2(G, L):
     arg = G[G_K2] * (L - G[G_LR2])
+    c2 = G[G_C2]
+    if (c2 <= 0.0 and arg <= 0.0) or (c2 >= 0.0 and arg >= 0.0):
+        return 0.0, 0.0     # c2 (e^arg - 1) >= 0: the min(0, ...) is 0
     if arg > 700.0:
         arg = 700.0
     e = math.exp(arg)
@@ -786,9 +789,11 @@ def type_nf(tp, Lx):
 
 # layout of the work array A (see work_size): [0, 2 nt) the per-type
 # aggregates, [2 nt, 3 nt) Y at the middle of the unit interval, [3 nt, 4 nt)
-# dY/dt, then 4 entries per unit (the Af cache): Af, 1 - Af, dAf/dL, dAf/dt,
+# dY/dt, [4 nt, 5 nt) the L where FL was last evaluated, [5 nt, 6 nt) FL there,
+# then 4 entries per unit (the Af cache): Af, 1 - Af, dAf/dL, dAf/dt,
 # then 2 per fiber type: FL and dFL/dL (the (L, V) solve takes FL linear in L)
-UNIT_OFF = 4
+UNIT_OFF = 6
+FL_REUSE = 1e-4     # L0
 
 
 @njit(cache=True, inline='always')
@@ -863,9 +868,17 @@ def units_pass(tau1, tau2, L, V, ua, uk, ub, f_adv, f_new, y, G, TP, UT, UP, UTH
         dC[i] = 0.0
     ofl = off + 4 * nu
     for i in range(nt):
-        fl, dfl = fl_part(TP[i], Lc, dLc)
-        A[ofl + 2 * i] = fl
-        A[ofl + 2 * i + 1] = dfl
+        # FL is recomputed when L has moved by more than FL_REUSE from where it
+        # was last evaluated, else taken linear from there (error < 1e-7)
+        lb = A[4 * nt + i]
+        if abs(L - lb) < FL_REUSE and dLc == 1.0:
+            A[ofl + 2 * i] = A[5 * nt + i] + A[ofl + 2 * i + 1] * (L - lb)
+        else:
+            fl, dfl = fl_part(TP[i], Lc, dLc)
+            A[4 * nt + i] = L
+            A[5 * nt + i] = fl
+            A[ofl + 2 * i] = fl
+            A[ofl + 2 * i + 1] = dfl
     # yield (one per fiber type, depends on V only): the units advance with its
     # value at the middle of the interval, the new Af takes the new value
     for i in range(nt):

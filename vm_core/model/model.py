@@ -111,6 +111,8 @@ class Model:
         self.atol = atol
         self.method = method
         self.G, self.TP, self.UT, self.UP, self.UTHR = spec.arrays()
+        self._f0 = float(self.G[K.G_F0])      # (step() runs in a 1 kHz loop)
+        self._needs_f = spec.strategy == "intramuscular-fes"
         self._A = self._new_cache()     # the units' Af cache (integrator state)
         self._dA = np.zeros(2 * self.TP.shape[0])
         self._C = np.zeros(2 * self.TP.shape[0])
@@ -206,7 +208,7 @@ class Model:
         lmt = float(length) * 100.0
         u = float(activation)
         if frequency is None:
-            if self.needs_frequency:
+            if self._needs_f:
                 raise ModelError("intramuscular FES needs a stimulus frequency input (pps)")
             f = 0.0
         else:
@@ -221,7 +223,7 @@ class Model:
                              self._dC, self._plan)
         self._last = (lmt, u, f)
         self._time += dt
-        return fse * self.f0
+        return fse * self._f0
 
     @property
     def fascicle_length(self):
