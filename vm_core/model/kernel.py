@@ -840,8 +840,8 @@ def units_pass(tau1, tau2, L, V, ua, uk, ub, f_adv, f_new, y, G, TP, UT, UP, UTH
        sample between two steps), then to ub over tau2 (recruitment
        thresholds located exactly, a change of the rise/fall branch located),
        time constants frozen (exact solutions). Af for the fall branch and the effective
-       length: from the cache in A (computed tau / 2 - tx before the middle
-       of this interval at fascicle length Lref, linear in time and in L) if
+       length: from the cache in A (computed tx seconds before the middle of
+       this interval, at fascicle length Lref; linear in time and in L) if
        use_cache, else from the state.
     2. At the new state (activation ub, frequency f_new) the per fiber type
        coefficients of the CE force for the (L, V) solve, with their rates:
