@@ -294,6 +294,21 @@ def clip01(u):
 # =============================================================================
 # Reference mode: full right-hand side and analytic Jacobian
 # =============================================================================
+@njit(cache=True, inline='always')
+def nc_denominator(Ueff, UTHR):
+    """Natural Continuous weights' denominator sum_{k: Ueff >= U_k} (Ueff - U_k)
+    (0 -> 1, SPEC 3) and its derivative in Ueff."""
+    D = 0.0
+    nrec = 0
+    for j in range(UTHR.shape[0]):
+        if Ueff >= UTHR[j]:
+            D += Ueff - UTHR[j]
+            nrec += 1
+    if D == 0.0:
+        return 1.0, 0.0
+    return D, float(nrec)
+
+
 @njit(cache=True)
 def full_eval(lmt, U, fst, y, G, TP, UT, UP, UTHR, dy, J, want_jac):
     """dy = f(y); if want_jac, J = df/dy (dense, overwritten)."""
@@ -344,16 +359,7 @@ def full_eval(lmt, U, fst, y, G, TP, UT, UP, UTHR, dy, J, want_jac):
         dy[2] = (U - Ueff) / TU
         if want_jac:
             J[2, 2] = -1.0 / TU
-        D = 0.0
-        nrec = 0
-        for j in range(nu):
-            if Ueff >= UTHR[j]:
-                D += Ueff - UTHR[j]
-                nrec += 1
-        dD = float(nrec)
-        if D == 0.0:
-            D = 1.0
-            dD = 0.0
+        D, dD = nc_denominator(Ueff, UTHR)
         for j in range(nu):
             if Ueff >= UTHR[j]:
                 W[j] = (Ueff - UTHR[j]) / D
@@ -902,16 +908,7 @@ def units_pass(tau1, tau2, L, V, ua, uk, ub, f_adv, f_new, y, G, TP, UT, UP, UTH
             Ueff = ueff_advance(Ueff, ua, uk, tau1)
         Ueff = ueff_advance(Ueff, uk, ub, tau2)
         y[2] = Ueff
-        D = 0.0
-        nrec = 0
-        for j in range(nu):
-            if Ueff >= UTHR[j]:
-                D += Ueff - UTHR[j]
-                nrec += 1
-        dD = float(nrec)
-        if D == 0.0:
-            D = 1.0
-            dD = 0.0
+        D, dD = nc_denominator(Ueff, UTHR)
         TU = 0.03 if ub >= Ueff else 0.15
         dUe = (ub - Ueff) / TU
     icur = -1
