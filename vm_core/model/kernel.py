@@ -977,17 +977,17 @@ def units_pass(tau1, tau2, L, V, ua, uk, ub, f_adv, f_new, y, G, TP, UT, UP, UTH
         thr = UTHR[j]
         kk = fdel / (1.0 - thr) if thr < 1.0 else 0.0    # the envelope's slope in U
         om = 1.0
-        # ---- 1. advance over tau1 + tau2
+        # ---- 1. advance over tau1 + tau2 (Tm, xm, am: a decay to reuse)
+        fi = fint
+        fe = feff
+        Tm = 0.0
+        xm = 0.0
+        am = 1.0
         if fes:
             # the target is U itself; the rise time constant at the frequency
             # (the fall branch's Af is 1 while U > 0: U > 0 within a piece
             # unless it is 0 at both ends)
             trT = tfr + tf2 * fenv_a
-            fi = fint
-            fe = feff
-            Tm = 0.0
-            xm = 0.0
-            am = 1.0
             if tau1 > 0.0:
                 tfT = (tp[T_TF3] + (tp[T_TF4] if ua > 0.0 or uk > 0.0 else 0.0)) / Lc
                 fi, fe, Tm, xm, am = cascade_m(fi, fe, ua, su1, trT, tfT, tau1, 0.0, 0.0, 1.0)
@@ -1013,11 +1013,6 @@ def units_pass(tau1, tau2, L, V, ua, uk, ub, f_adv, f_new, y, G, TP, UT, UP, UTH
             tfall = tf3 + tf4 * af
             # the rise time constant frozen over the interval, at its middle
             triseT = tfr + tf2 * (fmin + kk * (uk - thr)) if uk >= thr and thr < 1.0 else tfr
-            fi = fint
-            fe = feff
-            Tm = 0.0
-            xm = 0.0
-            am = 1.0
             if tau1 > 0.0:
                 fi, fe, om, Tm, xm, am = advance_piece(bc, fi, fe, Su, Ya, leff, ua, uk, su1, tau1,
                                                        thr, fmin, kk, tfr, triseT, tf3, tf4,
