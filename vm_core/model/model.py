@@ -126,10 +126,10 @@ class Model:
     name = property(lambda self: self.spec.name)
     strategy = property(lambda self: self.spec.strategy)
     outputs = property(lambda self: list(self.spec.outputs))
-    f0 = property(lambda self: float(self.G[K.G_F0]))
+    f0 = property(lambda self: self._f0)
     L0 = property(lambda self: float(self.G[K.G_L0]))
     lmax = property(lambda self: float(self.G[K.G_LMAX]))
-    needs_frequency = property(lambda self: self.spec.strategy == "intramuscular-fes")
+    needs_frequency = property(lambda self: self._needs_f)
 
     def __repr__(self):
         return (f"<Model {self.spec.name!r} {self.spec.strategy} {self.spec.n_units} units, "
@@ -190,7 +190,7 @@ class Model:
         if cache is not None and np.shape(cache) == A.shape:
             A[:] = cache
         else:
-            plan[4] = 0.0
+            plan[4] = 0.0       # "unit filters staggered, cache filled": no
         return plan, A
 
     @property
@@ -258,7 +258,7 @@ class Model:
                        self.UTHR, self.hmax, of, oL, oV, plan, A)
         else:
             of, oL, oV, y = self._reference(time, lmt, u, frequency, y)
-            plan[4] = 0.0    # the fast mode's Af cache is refilled from y
+            plan[4] = 0.0    # y is synchronous: the fast mode refills its cache from it
         self._y = y
         self._plan = plan
         self._A = A
