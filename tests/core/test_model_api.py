@@ -49,20 +49,17 @@ def test_state_save_restore_bit_for_bit():
     assert np.array_equal(m3.get_state()["y"], st["y"])
 
 
-def test_state_saved_without_integrator_cache_still_continues():
-    """A state without the fast mode's bookkeeping (an older version's: y,
-    last, time, a two-entry plan, no Af cache; here the end of a reference
-    run) is accepted: the cache is refilled from y and the step loop goes on
-    along the reference solution."""
+def test_state_after_a_reference_run_continues_along_it():
+    """The end of a reference run is a synchronous state (no fast-mode cache):
+    the step loop refills the cache from it and goes on along the reference
+    solution."""
     m = build_model(sample_db(), "Brachialis", recruitment="natural-discrete-bc")
     t, lmt, u, f = _inputs(0.4)
     half = len(t) // 2
     full = m.simulate(t, lmt, u, mode="reference")
     m.simulate(t[:half], lmt[:half], u[:half], mode="reference")
-    st = m.get_state()
-    old = {"y": st["y"], "last": st["last"], "time": st["time"], "plan": st["plan"][:2]}
     m2 = build_model(sample_db(), "Brachialis", recruitment="natural-discrete-bc")
-    m2.set_state(old)
+    m2.set_state(m.get_state())
     b = np.array([m2.step(t[k] - t[k - 1], lmt[k], u[k]) for k in range(half, len(t))])
     assert np.all(np.isfinite(b))
     assert np.max(np.abs(b - full.force[half:])) < 1e-3 * m.f0

@@ -1,21 +1,29 @@
-"""Many models (muscles or parameter sets) in one compiled, parallel call."""
+"""Many models (muscles or parameter sets) in one call of the C kernel, on threads."""
 from __future__ import annotations
+
+import os
 
 import numpy as np
 
-from . import kernel as K
+from . import _vmkernel as CK
+from . import layout as K
 from .model import DEFAULT_HMAX, Model, _check_inputs
 from .spec import ModelError
 
-_PAD = {K.T_OMEGA: 1.0, K.T_BETA: 1.0, K.T_RHO: 1.0, K.T_VMAX: -1.0, K.T_BV: 1.0,
-        K.T_AF: 1.0, K.T_NF0: 1.0, K.T_F05: 1.0, K.T_TF3: 1.0, K.T_TS: 1.0, K.T_TY: 1.0,
-        K.T_VY: 1.0}
+
+def _cores():
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
 
 
 def simulate_batch(models, time, length, activation, frequency=None, hmax=None,
                    threads=None, output="force"):
-    """Run every model of ``models`` over the same time grid, spread over the
-    cores (numba prange); the fast integrator of :class:`Model`.
+    """Run every model of ``models`` over the same time grid with the fast
+    integrator of :class:`Model`, spread over ``threads`` threads in C
+    (default: every core; the GIL is released). A model may appear several
+    times; each entry gets its own run from its initial state at length[0].
 
     length, activation, frequency: 1-D (shared by all models) or 2-D
     (one row per model). Returns an array (n_models, n_samples) of force in N
@@ -29,6 +37,8 @@ def simulate_batch(models, time, length, activation, frequency=None, hmax=None,
     for m in models:
         if not isinstance(m, Model):
             raise ModelError("simulate_batch takes Model objects (build_model / load_model)")
+    if output not in ("force", "force_f0", "all"):
+        raise ModelError(f"output must be 'force', 'force_f0' or 'all' (got {output!r})")
     M = len(models)
     time = np.asarray(time, dtype=float).ravel()
     n = time.shape[0]
@@ -50,45 +60,30 @@ def simulate_batch(models, time, length, activation, frequency=None, hmax=None,
     FG = rows(frequency, "frequency", np.zeros(n))
     for k in range(M):
         _check_inputs(time, LG[k], UG[k], FG[k], False)
+    time = np.ascontiguousarray(time)
     LG = np.ascontiguousarray(LG * 100.0)
     UG = np.ascontiguousarray(np.clip(UG, 0.0, 1.0))
     FG = np.ascontiguousarray(FG)
-    nt = max(m.TP.shape[0] for m in models)
-    nu = max(m.UT.shape[0] for m in models)
-    GG = np.stack([m.G for m in models])
-    TPS = np.zeros((M, nt, K.NTP))
-    for col, v in _PAD.items():
-        TPS[:, :, col] = v
-    UTS = np.zeros((M, nu), dtype=np.int64)
-    UPS = np.zeros((M, nu))
-    UTHRS = np.ones((M, nu))
-    NUS = np.zeros(M, dtype=np.int64)
-    Y0 = np.zeros((M, 3 + nt + 4 * nu))
-    for k, m in enumerate(models):
-        t_, u_ = m.TP.shape[0], m.UT.shape[0]
-        TPS[k, :t_] = m.TP
-        UTS[k, :u_] = m.UT
-        UPS[k, :u_] = m.UP
-        UTHRS[k, :u_] = m.UTHR
-        NUS[k] = u_
-        y = K.init_state(GG[k], TPS[k], UTS[k, :u_], LG[k, 0], m.initial == "equilibrium")
-        Y0[k, :y.shape[0]] = y
+    h = float(hmax if hmax is not None else models[0].hmax or DEFAULT_HMAX)
+    if threads is None:
+        threads = _cores()
+    threads = int(threads)
+    if threads < 1:
+        raise ModelError(f"threads must be >= 1 (got {threads})")
+    try:
+        sims = [CK.KernelSim(m._km, h) for m in models]
+    except ValueError as e:
+        raise ModelError(f"hmax: {e}") from None
+    for k, (m, s) in enumerate(zip(models, sims)):
+        s.reset(LG[k, 0], UG[k, 0], FG[k, 0], m.initial == "equilibrium")
     OUT = np.empty((M, n))
     OUTL = np.empty((M, n))
     OUTV = np.empty((M, n))
-    h = float(hmax if hmax is not None else models[0].hmax or DEFAULT_HMAX)
-    if threads is not None:
-        import numba
-        old = numba.get_num_threads()
-        numba.set_num_threads(int(threads))
-    try:
-        K.batch_run(time, LG, UG, FG, Y0, GG, TPS, UTS, UPS, UTHRS, NUS, h, OUT, OUTL, OUTV)
-    finally:
-        if threads is not None:
-            numba.set_num_threads(old)
+    CK.batch_run(sims, time, LG, UG, FG, OUT, OUTL, OUTV, threads)
+    F0 = np.array([m.G[K.G_F0] for m in models])
     if output == "force_f0":
         return OUT
     if output == "all":
-        return {"force": OUT * GG[:, K.G_F0][:, None], "force_f0": OUT,
+        return {"force": OUT * F0[:, None], "force_f0": OUT,
                 "fascicle_length": OUTL, "fascicle_velocity": OUTV}
-    return OUT * GG[:, K.G_F0][:, None]
+    return OUT * F0[:, None]

@@ -1,12 +1,14 @@
 """The runnable muscle model (SPEC section 8)."""
 from __future__ import annotations
 
+import hashlib
 import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import kernel as K
+from . import _vmkernel as CK
+from . import layout as K
 from .spec import ModelError, ModelSpec
 
 L_RANGE = (0.5, 1.8)
@@ -45,14 +47,6 @@ def _ranges(time, L, lo=L_RANGE[0], hi=L_RANGE[1]):
     return out
 
 
-def _plan_of(state):
-    """The integrator's bookkeeping from a saved state (older states: zeros)."""
-    plan = np.zeros(K.PLAN_SIZE)
-    saved = np.asarray(state.get("plan", ()), dtype=float).ravel()[:K.PLAN_SIZE]
-    plan[:saved.shape[0]] = saved
-    return plan
-
-
 def _check_inputs(time, length, activation, frequency, needs_frequency):
     time = np.asarray(time, dtype=float).ravel()
     length = np.asarray(length, dtype=float).ravel()
@@ -89,12 +83,17 @@ def _check_inputs(time, length, activation, frequency, needs_frequency):
     return time, length, activation, frequency
 
 
+# get_state() snapshots carry this; set_state() refuses any other (SPEC 8)
+STATE_VERSION = f"vm-kernel-{CK.VERSION}"
+
+
 class Model:
     """A muscle model with one recruitment strategy.
 
     Use ``simulate`` for whole traces, ``reset``/``step`` for control loops.
-    ``mode`` is 'fast' (compiled fixed step, default) or 'reference'
-    (scipy Radau, analytic Jacobian, tight tolerances).
+    ``mode`` is 'fast' (the C kernel's fixed-step scheme, default) or
+    'reference' (scipy BDF on the C kernel's full right-hand side with its
+    analytic Jacobian, tight tolerances; ``method="Radau"`` also works).
     """
 
     def __init__(self, spec: ModelSpec, initial="equilibrium", mode="fast",
@@ -111,17 +110,21 @@ class Model:
         self.atol = atol
         self.method = method
         self.G, self.TP, self.UT, self.UP, self.UTHR = spec.arrays()
+        try:
+            self._km = CK.KernelModel(self.G, self.TP, self.UT, self.UP, self.UTHR)
+            self._sim = CK.KernelSim(self._km, self.hmax)
+        except ValueError as e:
+            raise ModelError(f"model {spec.name!r}: {e}") from None
         self._f0 = float(self.G[K.G_F0])      # (step() runs in a 1 kHz loop)
         self._needs_f = spec.strategy == "intramuscular-fes"
-        self._A = self._new_cache()     # the units' Af cache (integrator state)
-        self._dA = np.zeros(2 * self.TP.shape[0])
-        self._C = np.zeros(2 * self.TP.shape[0])
-        self._dC = np.zeros(2 * self.TP.shape[0])
-        self._y = None
-        self._plan = np.zeros(K.PLAN_SIZE)
-        self._last = None     # (lmt cm, u, f) of the previous step call
+        self._exact = initial == "equilibrium"
+        self._advance = self._sim.advance
+        h = hashlib.sha256()
+        for a in (self.G, self.TP, self.UT, self.UP, self.UTHR):
+            h.update(np.ascontiguousarray(a).tobytes())
+        self._fingerprint = h.hexdigest()
+        self._started = False     # a state exists (reset, simulate or set_state)
         self._time = 0.0
-
     # ---- descriptive -----------------------------------------------------
     name = property(lambda self: self.spec.name)
     strategy = property(lambda self: self.spec.strategy)
@@ -140,67 +143,88 @@ class Model:
                     atol=self.atol, method=self.method)
         args.update(kw)
         m = Model(self.spec, **args)
-        if self._y is not None:
+        if self._started:
             m.set_state(self.get_state())
         return m
 
     # ---- state -----------------------------------------------------------
     def initial_state(self, length_m):
-        return K.init_state(self.G, self.TP, self.UT, float(length_m) * 100.0,
-                            self.initial == "equilibrium")
+        """The initial state vector (layout: csrc/vm_kernel.h) at musculotendon length (m)."""
+        y = np.empty(self._km.state_size)
+        self._km.init_state(float(length_m) * 100.0, self._exact, y)
+        return y
 
     def passive_length(self, length_m):
         """Fascicle length (L0) at passive equilibrium for musculotendon length (m)."""
-        return float(K.passive_equilibrium(self.G, float(length_m) * 100.0))
+        return float(self._km.passive_equilibrium(float(length_m) * 100.0))
 
     def reset(self, length, activation=0.0, frequency=0.0):
         """Start a step loop at the initial state for musculotendon length (m)."""
         length = float(length)
         if not math.isfinite(length):
             raise ModelError(f"length is not finite ({length!r})")
-        self._y = self.initial_state(length)
-        self._last = (length * 100.0, min(1.0, max(0.0, float(activation))), float(frequency))
-        self._plan = np.zeros(K.PLAN_SIZE)
-        self._A = self._new_cache()
+        u = min(1.0, max(0.0, float(activation)))
+        fse = self._sim.reset(length * 100.0, u, float(frequency), self._exact)
+        self._started = True
         self._time = 0.0
-        return float(K.tendon(self.G, self._last[0], self._y[0])[0]) * self.f0
+        return fse * self._f0
 
     def get_state(self) -> dict:
-        """Full state (a copy): restoring it continues a run bit for bit."""
-        if self._y is None:
+        """An opaque snapshot of the full state (a copy): ``set_state`` on a
+        model of the same muscle, strategy and version continues bit for bit."""
+        if not self._started:
             raise ModelError("the model has no state yet: call reset(length) first")
-        return {"y": self._y.copy(), "last": tuple(self._last), "time": self._time,
-                "plan": self._plan.copy(), "cache": self._A.copy()}
+        y = np.empty(self._km.state_size)
+        plan = np.empty(CK.PLAN_SIZE)
+        cache = np.empty(self._km.cache_size)
+        last = np.empty(3)
+        self._sim.get_state(y, plan, cache, last)
+        return {"version": STATE_VERSION, "model": self._fingerprint,
+                "strategy": self.spec.strategy, "y": y, "plan": plan, "cache": cache,
+                "last": tuple(float(x) for x in last), "time": self._time}
 
     def set_state(self, state: dict):
-        self._y = np.array(state["y"], dtype=float, copy=True)
-        self._last = tuple(state["last"])
-        self._time = float(state["time"])
-        self._plan, self._A = self._integrator_state(state)
+        """Continue from a ``get_state`` snapshot of this model; another
+        muscle's, strategy's or version's snapshot raises ValueError."""
+        self._load_state(state)
+        self._started = True
 
-    def _new_cache(self):
-        return np.zeros(K.work_size(self.TP.shape[0], self.UT.shape[0]))
-
-    def _integrator_state(self, state):
-        """plan and Af cache from a saved state; a state without a usable
-        cache gets an empty one, refilled from y at the next step."""
-        plan = _plan_of(state)
-        A = self._new_cache()
-        cache = state.get("cache")
-        if cache is not None and np.shape(cache) == A.shape:
-            A[:] = cache
-        else:
-            plan[4] = 0.0       # "unit filters staggered, cache filled": no
-        return plan, A
+    def _load_state(self, state):
+        if not isinstance(state, dict):
+            raise ModelError(f"state: expected a dict from get_state(), got {type(state).__name__}")
+        if state.get("version") != STATE_VERSION:
+            raise ModelError(f"state: version {state.get('version')!r} is not this "
+                             f"simulator's ({STATE_VERSION})")
+        if state.get("strategy") != self.spec.strategy:
+            raise ModelError(f"state: saved with strategy {state.get('strategy')!r}, "
+                             f"this model is {self.spec.strategy}")
+        if state.get("model") != self._fingerprint:
+            raise ModelError(f"state: saved from another muscle or parameter set, "
+                             f"not {self.spec.name!r}")
+        try:
+            arrs = [np.ascontiguousarray(state[k], dtype=float).ravel()
+                    for k in ("y", "plan", "cache", "last")]
+            t = float(state["time"])
+        except (KeyError, TypeError, ValueError) as e:
+            raise ModelError(f"state: damaged ({e})") from None
+        if not math.isfinite(t):
+            raise ModelError(f"state time: not finite ({t!r})")
+        self._sim.set_state(*arrs)      # lengths and finiteness checked (ValueError)
+        self._time = t
 
     @property
     def state_vector(self):
-        return None if self._y is None else self._y.copy()
+        if not self._started:
+            return None
+        y = np.empty(self._km.state_size)
+        self._sim.get_state(y, np.empty(CK.PLAN_SIZE), np.empty(self._km.cache_size),
+                            np.empty(3))
+        return y
 
     def step(self, dt, length, activation, frequency=None):
         """Advance dt seconds, inputs linear from the previous call's values to
         these; returns the force in N. (Always the fast integrator.)"""
-        if self._y is None:
+        if not self._started:
             raise ModelError("call reset(length) before step()")
         dt = float(dt)
         if not (dt > 0 and math.isfinite(dt)):
@@ -217,21 +241,21 @@ class Model:
             raise ModelError(f"non-finite input at t = {self._time + dt!r}: length {length!r}, "
                              f"activation {activation!r}, frequency {frequency!r}")
         u = 0.0 if u < 0.0 else (1.0 if u > 1.0 else u)
-        l0, u0, f0 = self._last
-        fse = K.fast_advance(dt, l0, lmt, u0, u, f0, f, self._y, self.G, self.TP, self.UT,
-                             self.UP, self.UTHR, self.hmax, self._A, self._dA, self._C,
-                             self._dC, self._plan)
-        self._last = (lmt, u, f)
+        fse = self._advance(dt, lmt, u, f)
         self._time += dt
         return fse * self._f0
 
     @property
     def fascicle_length(self):
-        return float(self._y[0])
+        if not self._started:
+            raise ModelError("the model has no state yet: call reset(length) first")
+        return self._sim.L
 
     @property
     def fascicle_velocity(self):
-        return float(self._y[1])
+        if not self._started:
+            raise ModelError("the model has no state yet: call reset(length) first")
+        return self._sim.V
 
     # ---- whole traces ----------------------------------------------------
     def simulate(self, time, length, activation, frequency=None, mode=None, state=None):
@@ -240,29 +264,30 @@ class Model:
         mode = mode or self.mode
         time, length, activation, frequency = _check_inputs(
             time, length, activation, frequency, self.needs_frequency)
-        lmt = length * 100.0
-        u = np.clip(activation, 0.0, 1.0)
+        lmt = np.ascontiguousarray(length * 100.0)
+        u = np.ascontiguousarray(np.clip(activation, 0.0, 1.0))
+        frequency = np.ascontiguousarray(frequency)
+        time = np.ascontiguousarray(time)
         if state is not None:
-            y = np.array(state["y"], dtype=float, copy=True)
-            plan, A = self._integrator_state(state)
+            self._load_state(state)
         else:
-            y = self.initial_state(length[0])
-            plan = np.zeros(K.PLAN_SIZE)
-            A = self._new_cache()
+            self._sim.reset(lmt[0], u[0], frequency[0], self._exact)
+        self._started = True
+        n = time.shape[0]
         if mode == "fast":
-            n = time.shape[0]
             of = np.empty(n)
             oL = np.empty(n)
             oV = np.empty(n)
-            K.fast_run(time, lmt, u, frequency, y, self.G, self.TP, self.UT, self.UP,
-                       self.UTHR, self.hmax, of, oL, oV, plan, A)
+            self._sim.run(time, lmt, u, frequency, of, oL, oV)
         else:
-            of, oL, oV, y = self._reference(time, lmt, u, frequency, y)
+            y0 = np.empty(self._km.state_size)
+            plan = np.empty(CK.PLAN_SIZE)
+            cache = np.empty(self._km.cache_size)
+            self._sim.get_state(y0, plan, cache, np.empty(3))
+            of, oL, oV, y = self._reference(time, lmt, u, frequency, y0)
             plan[4] = 0.0    # y is synchronous: the fast mode refills its cache from it
-        self._y = y
-        self._plan = plan
-        self._A = A
-        self._last = (lmt[-1], u[-1], frequency[-1])
+            last = np.array([lmt[-1], u[-1], frequency[-1]])
+            self._sim.set_state(np.ascontiguousarray(y), plan, cache, last)
         self._time = float(time[-1])
         return self._result(time, of, oL, oV, u, frequency)
 
@@ -286,17 +311,23 @@ class Model:
 
     def _reference(self, time, lmt, u, freq, y0):
         from scipy.integrate import solve_ivp
-        G, TP, UT, UP, UTHR = self.G, self.TP, self.UT, self.UP, self.UTHR
+        km = self._km
         n = time.shape[0]
+        ny = y0.shape[0]
         if n == 1:
-            fse = K.tendon(G, lmt[0], y0[0])[0]
+            fse = km.tendon(lmt[0], y0[0])
             return np.array([fse]), np.array([y0[0]]), np.array([y0[1]]), y0
 
-        def fun(t, y):
-            return K.ref_rhs(t, y, time, lmt, u, freq, G, TP, UT, UP, UTHR)
+        def fun(t, y):      # the C kernel's full right-hand side (SPEC 4)
+            dy = np.empty(ny)
+            km.rhs(t, np.ascontiguousarray(y, dtype=float), time, lmt, u, freq, dy, None)
+            return dy
 
-        def jac(t, y):
-            return K.ref_jac(t, y, time, lmt, u, freq, G, TP, UT, UP, UTHR)
+        def jac(t, y):      # ... and its analytic Jacobian
+            dy = np.empty(ny)
+            J = np.empty((ny, ny))
+            km.rhs(t, np.ascontiguousarray(y, dtype=float), time, lmt, u, freq, dy, J)
+            return J
         dtmin = float(np.min(np.diff(time)))
         sol = solve_ivp(fun, (time[0], time[-1]), y0, method=self.method, jac=jac,
                         t_eval=time, rtol=self.rtol, atol=self.atol,
@@ -304,5 +335,5 @@ class Model:
         if sol.status != 0 or sol.y.shape[1] != n:
             raise ModelError(f"reference solver failed: {sol.message}")
         Y = sol.y
-        of = np.array([K.tendon(G, lmt[k], Y[0, k])[0] for k in range(n)])
+        of = np.array([km.tendon(lmt[k], Y[0, k]) for k in range(n)])
         return of, Y[0].copy(), Y[1].copy(), Y[:, -1].copy()

@@ -3,7 +3,7 @@
 A :class:`ModelSpec` is built from a muscle database (``from_database``) or
 read from an exported model file (``from_dict``); it holds plain numbers in
 the databases' own units and turns them into the flat arrays of
-:mod:`vm_core.model.kernel` (``arrays()``).
+:mod:`vm_core.model.layout` (``arrays()``; the C kernel reads them).
 """
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from ..muscles import muscle_lmax, muscle_pcsa
-from . import kernel as K
+from . import layout as K
 
 STRATEGIES = ("natural-discrete-bc", "natural-discrete", "natural-continuous",
               "intramuscular-fes")

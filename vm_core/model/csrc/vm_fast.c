@@ -1,0 +1,705 @@
+/* The fast fixed-step scheme (SPEC 5): staggered Strang splitting.
+ *
+ * One pass over the units per internal step advances their filters (rise and
+ * fall cascade, sag, yield, effective length, Ueff) exactly with time
+ * constants frozen, from the middle of the previous step to the middle of
+ * this one, with the activation exact in its two linear pieces around the
+ * sample; the same pass gathers each fiber type's force coefficients for the
+ * (L, V) solve (linear in time and in L). The stiff (L, V) pair is then
+ * advanced by an L-stable SDIRK2 with Newton on the 2x2 system, with
+ * substeps where its error estimate asks for them. Recruitment thresholds,
+ * the rise/fall switch and the sag switch are located within a step. */
+#include <string.h>
+#include "vm_internal.h"
+
+#define VM_LN2 0.6931471805599453
+#define VM_GAMMA 0.29289321881345254   /* SDIRK2: 1 - 1/sqrt(2) */
+
+/* ---- exact unit filter pieces (SPEC 4 "rise and fall") ---- */
+
+/* f_int' = (g - f_int)/T, f_eff' = (f_int - f_eff)/T over tau, target
+ * g = g0 + sl t linear in time, T constant; x = tau/T, a = exp(-x) given */
+VM_INLINE void cascade_a(double *fint, double *feff, double g0, double sl, double T,
+                         double tau, double x, double a)
+{
+    double sT = sl * T;
+    double d1 = *fint - (g0 - sT);
+    double d2 = *feff - (g0 - 2.0 * sT);
+    double g1 = g0 + sl * tau;
+    *fint = d1 * a + g1 - sT;
+    *feff = (d2 + d1 * x) * a + g1 - 2.0 * sT;
+}
+
+VM_INLINE void cascade(double *fint, double *feff, double g0, double sl, double T, double tau)
+{
+    double x = tau / T;
+    cascade_a(fint, feff, g0, sl, T, tau, x, exp(-x));
+}
+
+/* cascade over tau with Tf = Trise while f_int >= f_eff, else Tfall; a change
+ * of branch within tau located by linear interpolation of f_int - f_eff and
+ * the rest of tau integrated on the other branch */
+VM_INLINE void cascade_sw(double *fint, double *feff, double g0, double sl, double Trise,
+                          double Tfall, double tau)
+{
+    double fi = *fint, fe = *feff, d0 = fi - fe, d1, ts, T, T2;
+    int rise = d0 >= 0.0;
+    T = rise ? Trise : Tfall;
+    if (T < VM_TF_MIN) T = VM_TF_MIN;
+    cascade(&fi, &fe, g0, sl, T, tau);
+    d1 = fi - fe;
+    if ((d1 >= 0.0) == rise) { *fint = fi; *feff = fe; return; }
+    ts = tau * d0 / (d0 - d1);
+    fi = *fint; fe = *feff;
+    cascade(&fi, &fe, g0, sl, T, ts);
+    T2 = rise ? Tfall : Trise;
+    if (T2 < VM_TF_MIN) T2 = VM_TF_MIN;
+    cascade(&fi, &fe, g0 + sl * ts, sl, T2, tau - ts);
+    *fint = fi; *feff = fe;
+}
+
+/* a decay reusable by the next piece of the same length: T, x = tau/T, exp(-x)
+ * (T = 0: none) */
+typedef struct { double T, x, a; } decay;
+
+/* cascade_sw reusing a known decay; *dk updated (T = 0 after a branch change) */
+VM_INLINE void cascade_m(double *fint, double *feff, double g0, double sl, double Trise,
+                         double Tfall, double tau, decay *dk)
+{
+    double fi = *fint, fe = *feff, d0 = fi - fe, d1, ts, T, T2, x, a;
+    int rise = d0 >= 0.0;
+    T = rise ? Trise : Tfall;
+    if (T < VM_TF_MIN) T = VM_TF_MIN;
+    if (T == dk->T) { x = dk->x; a = dk->a; }
+    else { x = tau / T; a = exp(-x); }
+    cascade_a(&fi, &fe, g0, sl, T, tau, x, a);
+    d1 = fi - fe;
+    if ((d1 >= 0.0) == rise) {
+        *fint = fi; *feff = fe;
+        dk->T = T; dk->x = x; dk->a = a;
+        return;
+    }
+    ts = tau * d0 / (d0 - d1);
+    fi = *fint; fe = *feff;
+    cascade(&fi, &fe, g0, sl, T, ts);
+    T2 = rise ? Tfall : Trise;
+    if (T2 < VM_TF_MIN) T2 = VM_TF_MIN;
+    cascade(&fi, &fe, g0 + sl * ts, sl, T2, tau - ts);
+    *fint = fi; *feff = fe;
+    dk->T = 0.0; dk->x = 0.0; dk->a = 1.0;
+}
+
+/* Af = 1 - exp(-x^nf) for x > 0 (SPEC 4): Af, 1 - Af, q = x^nf, log x (the
+ * smaller of Af and 1 - Af computed directly, the other as its complement) */
+VM_INLINE double af_from_x(double x, double nf, double *om, double *q, double *lz)
+{
+    double arg, af;
+    *lz = log(x);
+    arg = nf * *lz;
+    if (arg > VM_EXP_MAX) arg = VM_EXP_MAX;
+    *q = exp(arg);
+    if (*q < VM_LN2) { af = -expm1(-*q); *om = 1.0 - af; }
+    else { *om = exp(-*q); af = 1.0 - *om; }
+    return af;
+}
+
+/* Af and 1 - Af of one unit from f_eff, S, Y (SPEC 4): nf at the unit's own
+ * effective length leff (Brown & Cheng), else the type's nf_t with
+ * inv_t = 1/(af nf_t). (0, 1) when the unit does not fire. */
+VM_INLINE double unit_af(int bc, double fe, double Su, double Yu, double leff,
+                         const double *tp, double nf_t, double inv_t, double *om)
+{
+    double nfu, x, q, lz, dn;
+    if (fe <= 0.0 || Su <= 0.0 || Yu <= 0.0) { *om = 1.0; return 0.0; }
+    if (bc) {
+        nfu = vm_type_nf(tp, leff > VM_LCLAMP_LO ? leff : VM_LCLAMP_LO, &dn);
+        x = Yu * Su * fe / (tp[VM_T_AF] * nfu);
+    } else {
+        nfu = nf_t;
+        x = Yu * Su * fe * inv_t;
+    }
+    return af_from_x(x, nfu, om, &q, &lz);
+}
+
+/* per-type constants of one unit pass */
+typedef struct {
+    const double *tp;
+    double tfr, tf2, tf3, tf4, nf_t, inv_t, fmin;
+} type_consts;
+
+/* A natural strategy's unit (f_int, f_eff) over one piece of linear
+ * activation ua -> ub of length tau: the envelope target linear in time, its
+ * threshold crossing located exactly, the rise time constant triseT while on
+ * (frozen over the unit interval), tfr while off, the fall one tfall; su the
+ * activation's slope, kk the envelope's slope in U. *om: 1 - Af (for the
+ * effective length), updated where Af is re-evaluated. */
+static void advance_piece(int bc, double *fint, double *feff, double Su, double Ya,
+                          double leff, double ua, double ub, double su, double tau,
+                          double thr, double kk, const type_consts *tc, double triseT,
+                          double tfall, decay *dk, double *om)
+{
+    int aon, bon;
+    double ts, sl, g0, fenv, af2;
+    if (thr >= 1.0) {
+        cascade_m(fint, feff, 0.0, 0.0, tc->tfr, tfall, tau, dk);
+        return;
+    }
+    aon = ua >= thr;
+    bon = ub >= thr;
+    if (aon == bon) {
+        if (aon)
+            cascade_m(fint, feff, tc->fmin + kk * (ua - thr), kk * su, triseT, tfall, tau, dk);
+        else
+            cascade_m(fint, feff, 0.0, 0.0, tc->tfr, tfall, tau, dk);
+        return;
+    }
+    /* the threshold is crossed at ts: two sub-pieces; Af for the second one's
+     * fall branch from the state after the first */
+    ts = (thr - ua) / (ub - ua) * tau;
+    if (ts < 0.0) ts = 0.0;
+    if (ts > tau) ts = tau;
+    sl = kk * su;
+    if (aon) {
+        g0 = tc->fmin + kk * (ua - thr);
+        fenv = g0 + 0.5 * sl * ts;
+        cascade_sw(fint, feff, g0, sl, tc->tfr + tc->tf2 * fenv, tfall, ts);
+        af2 = unit_af(bc, *feff, Su, Ya, leff, tc->tp, tc->nf_t, tc->inv_t, om);
+        cascade_sw(fint, feff, 0.0, 0.0, tc->tfr, tc->tf3 + tc->tf4 * af2, tau - ts);
+    } else {
+        cascade_sw(fint, feff, 0.0, 0.0, tc->tfr, tfall, ts);
+        g0 = tc->fmin;
+        fenv = g0 + 0.5 * sl * (tau - ts);
+        af2 = unit_af(bc, *feff, Su, Ya, leff, tc->tp, tc->nf_t, tc->inv_t, om);
+        cascade_sw(fint, feff, g0, sl, tc->tfr + tc->tf2 * fenv, tc->tf3 + tc->tf4 * af2,
+                   tau - ts);
+    }
+    dk->T = 0.0; dk->x = 0.0; dk->a = 1.0;
+}
+
+/* Natural Continuous (SPEC 3): Ueff over tau with U linear ua -> ub, exact,
+ * T_U by the direction at the middle of the piece */
+VM_INLINE double ueff_advance(double Ueff, double ua, double ub, double tau)
+{
+    double TU = 0.5 * (ua + ub) >= Ueff ? VM_TU_RISE : VM_TU_FALL;
+    double sT = (ub - ua) / tau * TU;
+    return (Ueff - (ua - sT)) * exp(-tau / TU) + ub - sT;
+}
+
+/* ---- stage 1: FL per fiber type at L (re-evaluated when L has moved more
+ * than VM_FL_REUSE since the last evaluation, else linear from there) ---- */
+static void fl_update(const vm_model *m, double L, double Lc, double dLc, double *A)
+{
+    const int nt = m->nt, ofl = VM_UNIT_OFF * nt + 4 * m->nu;
+    int i;
+    for (i = 0; i < nt; i++) {
+        double lb = A[4 * nt + i];
+        if (fabs(L - lb) < VM_FL_REUSE && dLc == 1.0) {
+            A[ofl + 2 * i] = A[5 * nt + i] + A[ofl + 2 * i + 1] * (L - lb);
+        } else {
+            double dfl, fl = vm_fl(m->TP + i * VM_NTP, Lc, dLc, &dfl);
+            A[4 * nt + i] = L;
+            A[5 * nt + i] = fl;
+            A[ofl + 2 * i] = fl;
+            A[ofl + 2 * i + 1] = dfl;
+        }
+    }
+}
+
+/* ---- stage 2: yield per fiber type (SPEC 4, depends on V only): the units
+ * advance with its value at the middle of the interval, the new Af takes the
+ * new value ---- */
+static void yield_advance(const vm_model *m, double V, double tau, double *y, double *A)
+{
+    const int nt = m->nt;
+    int i;
+    for (i = 0; i < nt; i++) {
+        const double *tp = m->TP + i * VM_NTP;
+        if (tp[VM_T_HASYIELD] > 0.5) {
+            double yo = y[3 + i];
+            double yt = 1.0 - tp[VM_T_CY] * (1.0 - exp(-fabs(V) / tp[VM_T_VY]));
+            double yn = yt + (yo - yt) * exp(-tau / tp[VM_T_TY]);
+            y[3 + i] = yn;
+            A[2 * nt + i] = 0.5 * (yo + yn);
+            A[3 * nt + i] = (yt - yn) / tp[VM_T_TY];     /* dY/dt at the new state */
+        } else {
+            A[2 * nt + i] = 1.0;
+            A[3 * nt + i] = 0.0;
+        }
+    }
+}
+
+/* ---- the unit side of one step (one pass over the units) ----
+ * 1. Advance Y, Ueff and every unit's filters over tau = tau1 + tau2 with
+ *    (L, V) frozen, the activation linear ua -> uk over tau1 (up to the
+ *    sample between two steps), then uk -> ub over tau2, time constants
+ *    frozen. Af for the fall branch and the effective length: from the
+ *    cache (computed tx s before the middle of this interval, at fascicle
+ *    length Lref; linear in time and in L) if use_cache, else from the state.
+ * 2. At the new state (activation ub, frequency f_new) the per fiber type
+ *    coefficients of the CE force for the (L, V) solve, with their rates:
+ *    discrete / continuous: Fce = Fpe1 + sum_i a_i (Fpe2 + FLFV_i);
+ *    FES: Fce = sum_i a_i FLFV_i + max(0, Fpe1 + Fpe2 sum_i c_i);
+ *    a_i = A[i] + dA[i] (L - L_now) + A[nt + i] t, c_i likewise (C, dC);
+ *    and each unit's Af, 1 - Af, dAf/dL, dAf/dt as the next cache. */
+static void units_pass(const vm_model *m, double tau1, double tau2, double L, double V,
+                       double ua, double uk, double ub, double f_adv, double f_new,
+                       double *y, double *A, double *dA, double *C, double *dC,
+                       int use_cache, double Lref, double tx)
+{
+    const int strat = m->strat, nt = m->nt, nu = m->nu, base = 3 + nt;
+    const int off = VM_UNIT_OFF * nt;
+    const int bc = strat == VM_S_BC, fes = strat == VM_S_FES, nc = strat == VM_S_NC;
+    const double tau = tau1 + tau2, dl = L - Lref;
+    const double *uthr = m->uthr;
+    const int *ut = m->ut;
+    double dLc, Lc, D = 1.0, dD = 0.0, dUe = 0.0, Ueff = 0.0;
+    double Ya = 1.0, Yn = 1.0, dY = 0.0, dnf_t = 0.0, eS = 1.0, aS1 = 0.0, aS2 = 0.0;
+    double iTS = 0.0, eL = 0.0, fdel = 0.0, fenv_a = 0.0, fenv_n = 0.0;
+    double uon_n = ub > 0.0 ? 1.0 : 0.0, su1, su2;
+    int hs = 0, hy = 0, icur = -1, same = tau1 == tau2, i, j;
+    type_consts tc;
+    const double *tp = m->TP;
+
+    Lc = vm_clampL(L, &dLc);
+    tc.tp = m->TP; tc.tfr = tc.tf2 = tc.tf3 = tc.tf4 = 0.0;
+    tc.nf_t = 1.0; tc.inv_t = 1.0; tc.fmin = 0.0;
+    for (i = 0; i < 2 * nt; i++) { A[i] = 0.0; dA[i] = 0.0; C[i] = 0.0; dC[i] = 0.0; }
+    fl_update(m, L, Lc, dLc, A);
+    yield_advance(m, V, tau, y, A);
+    /* Natural Continuous: Ueff' = (U - Ueff)/T_U exactly over the two pieces */
+    if (nc) {
+        double TU;
+        Ueff = y[2];
+        if (tau1 > 0.0) Ueff = ueff_advance(Ueff, ua, uk, tau1);
+        Ueff = ueff_advance(Ueff, uk, ub, tau2);
+        y[2] = Ueff;
+        D = vm_nc_denominator(Ueff, uthr, nu, &dD);
+        TU = ub >= Ueff ? VM_TU_RISE : VM_TU_FALL;
+        dUe = (ub - Ueff) / TU;
+    }
+    su1 = tau1 > 0.0 ? (uk - ua) / tau1 : 0.0;
+    su2 = (ub - uk) / tau2;
+    /* ---- 1. advance every unit; the argument of its new Af ---- */
+    for (j = 0; j < nu; j++) {
+        const int k = base + 4 * j, ku = off + 4 * j;
+        double fint, feff, S, thr, kk, om = 1.0, fi, fe, Su, fa;
+        decay dk;
+        i = ut[j];
+        if (i != icur) {
+            icur = i;
+            tp = m->TP + i * VM_NTP;
+            tc.tp = tp;
+            hs = tp[VM_T_HASSAG] > 0.5;
+            hy = tp[VM_T_HASYIELD] > 0.5;
+            Ya = A[2 * nt + i];
+            Yn = hy ? y[3 + i] : 1.0;
+            tc.tfr = tp[VM_T_TF1] * Lc * Lc;
+            tc.tf2 = tp[VM_T_TF2];
+            tc.tf3 = tp[VM_T_TF3] / Lc;
+            tc.tf4 = tp[VM_T_TF4] / Lc;
+            tc.nf_t = vm_type_nf(tp, Lc, &dnf_t);
+            tc.inv_t = 1.0 / (tp[VM_T_AF] * tc.nf_t);
+            iTS = hs ? 1.0 / tp[VM_T_TS] : 0.0;
+            eS = hs ? exp(-tau * iTS) : 1.0;
+            aS1 = tp[VM_T_AS1];
+            aS2 = tp[VM_T_AS2];
+            eL = 2.0 * tau / tp[VM_T_TL];
+            tc.fmin = tp[VM_T_FMIN];
+            fdel = tp[VM_T_FMAX] - tp[VM_T_FMIN];
+            if (fes) {
+                fenv_a = f_adv / tp[VM_T_F05];
+                if (fenv_a < 0.0) fenv_a = 0.0;
+                fenv_n = f_new / tp[VM_T_F05];
+                if (fenv_n < 0.0) fenv_n = 0.0;
+            }
+        }
+        fint = y[k];
+        feff = y[k + 1];
+        S = y[k + 2];
+        thr = uthr[j];
+        kk = thr < 1.0 ? fdel / (1.0 - thr) : 0.0;   /* the envelope's slope in U */
+        fi = fint;
+        fe = feff;
+        dk.T = 0.0; dk.x = 0.0; dk.a = 1.0;
+        if (fes) {
+            /* the target is U itself; the rise time constant at the frequency
+             * (the fall branch's Af is 1 while U > 0 within a piece) */
+            double trT = tc.tfr + tc.tf2 * fenv_a, tfT;
+            if (tau1 > 0.0) {
+                tfT = (tp[VM_T_TF3] + ((ua > 0.0 || uk > 0.0) ? tp[VM_T_TF4] : 0.0)) / Lc;
+                cascade_m(&fi, &fe, ua, su1, trT, tfT, tau1, &dk);
+            }
+            if (!same) dk.T = 0.0;
+            tfT = (tp[VM_T_TF3] + ((uk > 0.0 || ub > 0.0) ? tp[VM_T_TF4] : 0.0)) / Lc;
+            cascade_m(&fi, &fe, uk, su2, trT, tfT, tau2, &dk);
+        } else if (fint == 0.0 && feff == 0.0
+                   && (thr >= 1.0 || (ua < thr && uk < thr && ub < thr))) {
+            /* at rest and not recruited over the interval: stays 0 */
+            fi = 0.0;
+            fe = 0.0;
+        } else {
+            double leff = bc ? y[k + 3] : 1.0, af, tfall, triseT;
+            Su = hs ? S : 1.0;
+            if (use_cache) {
+                double rate = A[ku + 3] * tx;
+                af = A[ku] + rate;
+                om = A[ku + 1] - rate;
+                if (!bc) af += A[ku + 2] * dl;
+            } else {
+                af = unit_af(bc, feff, Su, Ya, leff, tp, tc.nf_t, tc.inv_t, &om);
+            }
+            tfall = tc.tf3 + tc.tf4 * af;
+            /* the rise time constant frozen over the interval, at its middle */
+            triseT = (uk >= thr && thr < 1.0) ? tc.tfr + tc.tf2 * (tc.fmin + kk * (uk - thr))
+                                              : tc.tfr;
+            if (tau1 > 0.0)
+                advance_piece(bc, &fi, &fe, Su, Ya, leff, ua, uk, su1, tau1, thr, kk, &tc,
+                              triseT, tfall, &dk, &om);
+            if (!same) dk.T = 0.0;
+            advance_piece(bc, &fi, &fe, Su, Ya, leff, uk, ub, su2, tau2, thr, kk, &tc,
+                          triseT, tfall, &dk, &om);
+        }
+        y[k] = fi;
+        y[k + 1] = fe;
+        /* sag (SPEC 4): the target switches where f_eff crosses 0.1 */
+        if (hs) {
+            int on = fes ? fenv_a > VM_SAG_SWITCH : feff >= VM_SAG_SWITCH;
+            double aSx = on ? aS2 : aS1;
+            if (!fes && on != (fe >= VM_SAG_SWITCH)) {
+                double ts = tau * (VM_SAG_SWITCH - feff) / (fe - feff);
+                S = aSx + (S - aSx) * exp(-ts * iTS);
+                aSx = on ? aS1 : aS2;
+                S = aSx + (S - aSx) * exp(-(tau - ts) * iTS);
+            } else {
+                S = aSx + (S - aSx) * eS;
+            }
+            y[k + 2] = S;
+        }
+        /* effective length (Brown & Cheng): Leff' = (L - Leff)^3/(TL (1 - Af)),
+         * exact for frozen L and Af */
+        if (bc) {
+            double e = L - y[k + 3];
+            y[k + 3] = L - e / sqrt(1.0 + e * e * eL / (om > VM_U_OFF ? om : VM_U_OFF));
+        }
+        /* the argument of the new state's Af (Af itself in a tight loop below) */
+        Su = hs ? S : 1.0;
+        fa = fes ? fenv_n : fe;
+        if (fa <= 0.0 || Su <= 0.0 || Yn <= 0.0) {
+            A[ku] = 0.0;     /* Af = 0 and all its derivatives vanish */
+            continue;
+        }
+        if (bc) {
+            double Leff = y[k + 3], dn;
+            double nfu = vm_type_nf(tp, Leff > VM_LCLAMP_LO ? Leff : VM_LCLAMP_LO, &dn);
+            A[ku] = Yn * Su * fa / (tp[VM_T_AF] * nfu);
+            A[ku + 1] = nfu;
+        } else {
+            A[ku] = Yn * Su * fa * tc.inv_t;
+            A[ku + 1] = tc.nf_t;
+        }
+    }
+    /* ---- 2. Af = 1 - exp(-x^nf): A[ku..] = Af, 1 - Af, nf x^nf, x^nf (ln x - 1) ---- */
+    for (j = 0; j < nu; j++) {
+        const int ku = off + 4 * j;
+        double x = A[ku];
+        if (x > 0.0) {
+            double nfu = A[ku + 1], om, q, lz;
+            double af = af_from_x(x, nfu, &om, &q, &lz);
+            A[ku] = af;
+            A[ku + 1] = om;
+            A[ku + 2] = q * nfu;
+            A[ku + 3] = q * (lz - 1.0);
+        } else {
+            A[ku] = 0.0;
+            A[ku + 1] = 1.0;
+            A[ku + 2] = 0.0;
+            A[ku + 3] = 0.0;
+        }
+    }
+    /* ---- 3. rates of the unit states, the cache and the aggregates ---- */
+    icur = -1;
+    for (j = 0; j < nu; j++) {
+        const int k = base + 4 * j, ku = off + 4 * j;
+        double qn, af, om, dq, aL, fint, feff, S, thr, Tf, dfe, dsy, daf, p;
+        i = ut[j];
+        if (i != icur) {
+            icur = i;
+            tp = m->TP + i * VM_NTP;
+            hs = tp[VM_T_HASSAG] > 0.5;
+            hy = tp[VM_T_HASYIELD] > 0.5;
+            Yn = hy ? y[3 + i] : 1.0;
+            dY = A[3 * nt + i];
+            tc.tfr = tp[VM_T_TF1] * Lc * Lc;
+            tc.tf2 = tp[VM_T_TF2];
+            tc.tf3 = tp[VM_T_TF3] / Lc;
+            tc.tf4 = tp[VM_T_TF4] / Lc;
+            tc.nf_t = vm_type_nf(tp, Lc, &dnf_t);
+            dnf_t *= dLc;
+            iTS = hs ? 1.0 / tp[VM_T_TS] : 0.0;
+            aS1 = tp[VM_T_AS1];
+            aS2 = tp[VM_T_AS2];
+            tc.fmin = tp[VM_T_FMIN];
+            fdel = tp[VM_T_FMAX] - tp[VM_T_FMIN];
+            if (fes) {
+                fenv_n = f_new / tp[VM_T_F05];
+                if (fenv_n < 0.0) fenv_n = 0.0;
+            }
+        }
+        qn = A[ku + 2];
+        if (qn == 0.0) continue;    /* no Af */
+        af = A[ku];
+        om = A[ku + 1];
+        dq = om * qn;
+        aL = bc ? 0.0 : om * A[ku + 3] * dnf_t;
+        fint = y[k];
+        feff = y[k + 1];
+        S = y[k + 2];
+        thr = uthr[j];
+        if (fint - feff >= 0.0) {
+            double fenv;
+            if (fes) fenv = fenv_n;
+            else if (ub >= thr && thr < 1.0) fenv = tc.fmin + fdel / (1.0 - thr) * (ub - thr);
+            else fenv = 0.0;
+            Tf = tc.tfr + tc.tf2 * fenv;
+        } else if (fes) {
+            Tf = (tp[VM_T_TF3] + tp[VM_T_TF4] * uon_n) / Lc;
+        } else {
+            Tf = tc.tf3 + tc.tf4 * af;
+        }
+        if (Tf < VM_TF_MIN) Tf = VM_TF_MIN;
+        dfe = (fint - feff) / Tf;
+        dsy = 0.0;
+        if (hs) {
+            int on = fes ? fenv_n > VM_SAG_SWITCH : feff >= VM_SAG_SWITCH;
+            double aSx = on ? aS2 : aS1;
+            dsy = dq / S * (aSx - S) * iTS;
+        }
+        if (hy) dsy += dq / Yn * dY;
+        daf = fes ? dsy : dq / feff * dfe + dsy;
+        A[ku + 2] = aL;
+        A[ku + 3] = daf;
+        if (nc && Ueff < thr) continue;
+        p = m->up[j];
+        if (fes) {
+            A[i] += feff * p * af;
+            dA[i] += feff * p * aL;
+            C[i] += p * af;
+            dC[i] += p * aL;
+            A[nt + i] += p * (dfe * af + feff * dsy);
+            C[nt + i] += p * dsy;
+        } else if (nc) {
+            double w = Ueff * (Ueff - thr) / D;
+            double dw = ((Ueff - thr) / D + Ueff * (1.0 / D - (Ueff - thr) * dD / (D * D))) * dUe;
+            A[i] += w * af;
+            dA[i] += w * aL;
+            A[nt + i] += w * daf + dw * af;
+        } else {
+            A[i] += af * p;
+            dA[i] += aL * p;
+            A[nt + i] += daf * p;
+        }
+    }
+}
+
+/* CE force (SPEC 4 "CE force", clipped at >= 0) and its derivatives in
+ * (L, V), the unit aggregates frozen (linear in L - Lref and in time tau) */
+VM_INLINE double lv_force(const vm_model *m, double L, double V, double Lref, double tau,
+                          const double *A, const double *dA, const double *C,
+                          const double *dC, int fes, double *fL, double *fV)
+{
+    const double *G = m->G;
+    const int nt = m->nt, ofl = VM_UNIT_OFF * nt + 4 * m->nu;
+    double dLc, Lc = vm_clampL(L, &dLc), dfp1, fp1 = vm_pe1(G, L, V, &dfp1);
+    double dfp2, fp2 = vm_pe2(G, L, &dfp2), dl = L - Lref, f, gL_, gV_;
+    int i;
+    if (!fes) {
+        f = fp1; gL_ = dfp1; gV_ = G[VM_G_ETA];
+        for (i = 0; i < nt; i++) {
+            double a = A[i] + dA[i] * dl + A[nt + i] * tau, dfl, fl, fv, fvL, fvV, g;
+            if (a == 0.0 && dA[i] == 0.0) continue;
+            dfl = A[ofl + 2 * i + 1];
+            fl = A[ofl + 2 * i] + dfl * dl;
+            fv = vm_fv(m->TP + i * VM_NTP, Lc, dLc, V, &fvL, &fvV);
+            g = fl * fv;
+            f += a * (fp2 + g);
+            gL_ += dA[i] * (fp2 + g) + a * (dfp2 + (dfl * fv + fl * fvL));
+            gV_ += a * (fl * fvV);
+        }
+    } else {
+        double csum = 0.0, dcsum = 0.0, b;
+        f = 0.0; gL_ = 0.0; gV_ = 0.0;
+        for (i = 0; i < nt; i++) {
+            double a = A[i] + dA[i] * dl + A[nt + i] * tau, dfl, fl, fv, fvL, fvV, g;
+            csum += C[i] + dC[i] * dl + C[nt + i] * tau;
+            dcsum += dC[i];
+            if (a == 0.0 && dA[i] == 0.0) continue;
+            dfl = A[ofl + 2 * i + 1];
+            fl = A[ofl + 2 * i] + dfl * dl;
+            fv = vm_fv(m->TP + i * VM_NTP, Lc, dLc, V, &fvL, &fvV);
+            g = fl * fv;
+            f += a * g;
+            gL_ += dA[i] * g + a * (dfl * fv + fl * fvL);
+            gV_ += a * (fl * fvV);
+        }
+        b = fp1 + fp2 * csum;
+        if (b > 0.0) {
+            f += b;
+            gL_ += dfp1 + dfp2 * csum + fp2 * dcsum;
+            gV_ += G[VM_G_ETA];
+        }
+    }
+    if (f < 0.0) { *fL = 0.0; *fV = 0.0; return 0.0; }
+    *fL = gL_; *fV = gV_;
+    return f;
+}
+
+/* one SDIRK2 stage: solve L = L0s + kL + h gam V, V = V0s + kV + h gam KM (Fse - Fce)
+ * by Newton from (Lg, Vg); returns the stage (L, V), its acceleration and dFse/dL */
+static void lv_stage(const vm_model *m, double h, double gam, double L0s, double V0s,
+                     double kL, double kV, double t_lmt, double tau, double Lg, double Vg,
+                     double Lref, const double *A, const double *dA, const double *C,
+                     const double *dC, int fes, double *Lo, double *Vo, double *ao,
+                     double *dfo)
+{
+    const double KM = m->G[VM_G_KM], hg = h * gam;
+    double L = Lg, V = Vg, dfse = 0.0;
+    int it;
+    for (it = 0; it < VM_NEWTON_MAXIT; it++) {
+        double fL, fV, fse = vm_tendon(m->G, t_lmt, L, &dfse);
+        double fce = lv_force(m, L, V, Lref, tau, A, dA, C, dC, fes, &fL, &fV);
+        double fv_ = KM * (fse - fce);
+        double r1 = L - L0s - kL - hg * V;
+        double r2 = V - V0s - kV - hg * fv_;
+        double j11 = 1.0, j12 = -hg;
+        double j21 = -hg * KM * (dfse - fL);
+        double j22 = 1.0 + hg * KM * fV;
+        double det = j11 * j22 - j12 * j21;
+        double dL = (r1 * j22 - j12 * r2) / det;
+        double dV = (j11 * r2 - j21 * r1) / det;
+        L -= dL;
+        V -= dV;
+        if (fabs(dL) < VM_NEWTON_TOL_L * (1.0 + fabs(L))
+            && fabs(dV) < VM_NEWTON_TOL_V * (1.0 + fabs(V)))
+            break;
+    }
+    *Lo = L;
+    *Vo = V;
+    *ao = (V - V0s - kV) / hg;   /* the stage derivative from the stage equation */
+    *dfo = dfse;
+}
+
+/* (L, V) over h by nlv SDIRK2 substeps from (*L, *V), *a the acceleration at
+ * the start (the first stage's predictor; updated to the end's). Returns the
+ * error estimate (F0): tendon stiffness x the embedded L error h |V2 - V1|. */
+static double lv_sdirk(const vm_model *m, double h, int nlv, double *Lp, double *Vp,
+                       double *ap, double lmt0, double lmt1, double Lref, const double *A,
+                       const double *dA, const double *C, const double *dC, int fes)
+{
+    const double g = VM_GAMMA, hh = h / nlv, hg = hh * g;
+    double Ln = *Lp, Vn = *Vp, an = *ap, est = 0.0;
+    int sub;
+    for (sub = 0; sub < nlv; sub++) {
+        double la = lmt0 + (lmt1 - lmt0) * (sub + g) / nlv;
+        double lb = lmt0 + (lmt1 - lmt0) * (sub + 1.0) / nlv;
+        double ta = (sub + g) * hh - 0.5 * h;
+        double tb = (sub + 1.0) * hh - 0.5 * h;
+        double L1, V1, a1, d1, L2, V2, a2, d2, kL, kV, e, k;
+        lv_stage(m, hh, g, Ln, Vn, 0.0, 0.0, la, ta, Ln + hg * Vn, Vn + hg * an, Lref,
+                 A, dA, C, dC, fes, &L1, &V1, &a1, &d1);
+        kL = hh * (1.0 - g) * V1;
+        kV = hh * (1.0 - g) * a1;
+        lv_stage(m, hh, g, Ln, Vn, kL, kV, lb, tb, Ln + kL + hg * V1, Vn + kV + hg * a1,
+                 Lref, A, dA, C, dC, fes, &L2, &V2, &a2, &d2);
+        k = fabs(d1);
+        if (fabs(d2) > k) k = fabs(d2);
+        if (VM_LV_KMIN > k) k = VM_LV_KMIN;
+        e = k * hh * fabs(V2 - V1);
+        if (e > est) est = e;
+        Ln = L2;
+        Vn = V2;
+        an = a2;
+    }
+    *Lp = Ln;
+    *Vp = Vn;
+    *ap = an;
+    return est;
+}
+
+/* One internal step of length h, inputs linear from (lmt0, u0, f0) to
+ * (lmt1, u1, f1): the unit filters from the middle of the previous step to
+ * the middle of this one (a fresh state: from its start), (L, V) frozen at
+ * the start; then (L, V) over the step with the unit aggregates of the
+ * middle. Returns the (L, V) error estimate of the step in one piece. */
+static double fast_step(const vm_model *m, double h, double lmt0, double lmt1, double u0,
+                        double u1, double f0, double f1, double *y, double *A, double *dA,
+                        double *C, double *dC, double *plan)
+{
+    const double uh = 0.5 * (u0 + u1), fh = 0.5 * (f0 + f1);
+    const int fes = m->strat == VM_S_FES;
+    double Lref, Ln, Vn, a, est, est1;
+    if (plan[4] < 0.5) {
+        units_pass(m, 0.0, 0.5 * h, y[0], y[1], u0, u0, uh, f0 + 0.25 * (f1 - f0), fh, y,
+                   A, dA, C, dC, 0, y[0], 0.0);
+    } else {
+        double t1 = plan[5];
+        units_pass(m, t1, 0.5 * h, y[0], y[1], plan[6], u0, uh, f0, fh, y, A, dA, C, dC,
+                   1, plan[3], 0.5 * (t1 + 0.5 * h));
+    }
+    Lref = y[0];
+    plan[3] = Lref;
+    plan[4] = 1.0;
+    plan[5] = 0.5 * h;
+    plan[6] = uh;
+    plan[7] = fh;
+    Ln = y[0]; Vn = y[1]; a = plan[2];
+    est = lv_sdirk(m, h, 1, &Ln, &Vn, &a, lmt0, lmt1, Lref, A, dA, C, dC, fes);
+    est1 = est;
+    if (est > VM_LV_TOL) {
+        double r = ceil(sqrt(est / VM_LV_TOL));
+        int nlv = r < VM_LV_MAXSUB ? (int)r : VM_LV_MAXSUB;   /* (a NaN: the limit) */
+        if (nlv < 2) nlv = 2;
+        Ln = y[0]; Vn = y[1]; a = plan[2];
+        lv_sdirk(m, h, nlv, &Ln, &Vn, &a, lmt0, lmt1, Lref, A, dA, C, dC, fes);
+    }
+    y[0] = Ln;
+    y[1] = Vn;
+    plan[2] = a;
+    return est1;
+}
+
+/* Number of internal steps for one input interval: hmax, or hmax /
+ * VM_REFINE_F for VM_REFINE_T after a jump of the input velocity */
+static int plan_interval(double dt, double l0, double l1, double hmax, double L0,
+                         double *plan)
+{
+    double sl = (l1 - l0) / dt, hk = hmax, rl = plan[1];
+    int ns;
+    if (fabs(sl - plan[0]) / L0 > VM_KINK_TOL) rl = VM_REFINE_T;
+    if (rl > 0.0) {
+        hk = hmax / VM_REFINE_F;
+        rl -= dt;
+    }
+    {
+        double r = ceil(dt / hk - 1e-9);
+        ns = r < 1.0 ? 1 : (r < VM_MAX_STEPS ? (int)r : VM_MAX_STEPS);
+    }
+    plan[0] = sl;
+    plan[1] = rl;
+    return ns;
+}
+
+double vm_fast_advance(const vm_model *m, double dt, double lmt0, double lmt1,
+                       double u0, double u1, double f0, double f1, double *y,
+                       double hmax, double *A, double *dA, double *C, double *dC,
+                       double *plan)
+{
+    int ns = plan_interval(dt, lmt0, lmt1, hmax, m->G[VM_G_L0], plan), s;
+    double d;
+    for (s = 0; s < ns; s++) {
+        double w0 = (double)s / ns, w1 = (double)(s + 1) / ns;
+        fast_step(m, dt / ns, lmt0 + w0 * (lmt1 - lmt0), lmt0 + w1 * (lmt1 - lmt0),
+                  u0 + w0 * (u1 - u0), u0 + w1 * (u1 - u0),
+                  f0 + w0 * (f1 - f0), f0 + w1 * (f1 - f0), y, A, dA, C, dC, plan);
+    }
+    return vm_tendon(m->G, lmt1, y[0], &d);
+}

@@ -1,0 +1,204 @@
+/* Private to the kernel's .c files: the object layouts and the SPEC 4
+ * equation pieces shared by the reference right-hand side and the fast
+ * scheme. */
+#ifndef VM_INTERNAL_H
+#define VM_INTERNAL_H
+
+#include <math.h>
+#include "vm_kernel.h"
+
+#if defined(_MSC_VER)
+#define VM_INLINE static __inline
+#else
+#define VM_INLINE static inline
+#endif
+
+/* ---- numbers of SPEC 3, 4 and of the fast scheme ---- */
+#define VM_TU_RISE 0.03      /* s: Natural Continuous Ueff time constant, U >= Ueff (SPEC 3) */
+#define VM_TU_FALL 0.15      /* s: ... U < Ueff */
+#define VM_SAG_SWITCH 0.1    /* f_eff at which the sag target switches aS1 -> aS2 (SPEC 4) */
+#define VM_LCLAMP_LO 0.05    /* L0: the contractile element's curves use L clamped here */
+#define VM_LCLAMP_HI 3.0
+#define VM_NF_MIN 1e-3       /* nf floor (nf < 0 at long lengths, SPEC 5) */
+#define VM_TF_MIN 1e-6       /* s: Tf floor */
+#define VM_U_OFF 1e-300      /* 1 - Af floor in the effective-length law */
+#define VM_EXP_MAX 700.0     /* exponent cap (overflow) */
+#define VM_FV_DEN_MIN 1e-3   /* FV's lengthening denominator kept <= -this * |Vmax| */
+
+/* fast scheme */
+#define VM_NEWTON_TOL_L 1e-7 /* Newton stop |dL| < tol (1 + |L|) */
+#define VM_NEWTON_TOL_V 1e-5 /* ... |dV| < tol (1 + |V|) */
+#define VM_NEWTON_MAXIT 30
+#define VM_LV_TOL 2e-4       /* F0: (L, V) step error estimate above this -> substeps */
+#define VM_LV_MAXSUB 32      /* substep limit */
+#define VM_LV_KMIN 20.0      /* F0/L0: stiffness floor of the estimate (a slack tendon) */
+#define VM_KINK_TOL 0.05     /* L0/s: an input-velocity change larger than this ... */
+#define VM_REFINE_T 0.02     /* s: ... is followed by this long ... */
+#define VM_REFINE_F 8.0      /* ... at an internal step hmax / this (mass-tendon ringing) */
+#define VM_FL_REUSE 1e-4     /* L0: FL taken linear while L moves less than this */
+#define VM_MAX_STEPS 100000000   /* internal steps per input interval, at most */
+#define VM_UNIT_OFF 6        /* cache: per-type blocks before the per-unit entries */
+
+struct vm_model {
+    int nt, nu, strat;
+    double G[VM_NG];
+    double *TP;      /* nt * VM_NTP */
+    int *ut;         /* nu */
+    double *up;      /* nu */
+    double *uthr;    /* nu */
+};
+
+struct vm_sim {
+    const vm_model *m;
+    double hmax;
+    double *y;                  /* vm_state_size */
+    double plan[VM_PLAN_SIZE];
+    double *A;                  /* vm_cache_size: the Af cache */
+    double *dA, *C, *dC;        /* 2 nt each: scratch of one step */
+    double last[3];             /* previous inputs: lmt (cm), u, f */
+};
+
+/* fast scheme (vm_fast.c) */
+double vm_fast_advance(const vm_model *m, double dt, double lmt0, double lmt1,
+                       double u0, double u1, double f0, double f1, double *y,
+                       double hmax, double *A, double *dA, double *C, double *dC,
+                       double *plan);
+
+/* ---- SPEC 4 pieces ---- */
+
+/* log(1 + e^x) and 1 / (1 + e^-x) from one exponential */
+VM_INLINE void vm_softplus_sigmoid(double x, double *sp, double *sg)
+{
+    double e;
+    if (x < -VM_EXP_MAX) { *sp = 0.0; *sg = 0.0; return; }
+    e = exp(-fabs(x));
+    if (x >= 0.0) { *sp = x + log1p(e); *sg = 1.0 / (1.0 + e); }
+    else { *sp = log1p(e); *sg = e / (1.0 + e); }
+}
+
+/* Tendon (SE): Fse = cT kT ln(exp((Lse - LrT)/kT) + 1), Lse = (Lmt - L0 L)/L0T;
+ * *d = dFse/dL */
+VM_INLINE double vm_tendon(const double *G, double lmt, double L, double *d)
+{
+    double lse = (lmt - G[VM_G_L0] * L) / G[VM_G_L0T];
+    double x = (lse - G[VM_G_LRT]) / G[VM_G_KT];
+    double sp, sg;
+    vm_softplus_sigmoid(x, &sp, &sg);
+    *d = -G[VM_G_CT] * sg * G[VM_G_L0] / G[VM_G_L0T];
+    return G[VM_G_CT] * G[VM_G_KT] * sp;
+}
+
+/* PE1: Fpe1 = c1 k1 ln(exp((L/Lmax - Lr1)/k1) + 1) + eta V; *d = dFpe1/dL */
+VM_INLINE double vm_pe1(const double *G, double L, double V, double *d)
+{
+    double x = (L / G[VM_G_LMAX] - G[VM_G_LR1]) / G[VM_G_K1];
+    double sp, sg;
+    vm_softplus_sigmoid(x, &sp, &sg);
+    *d = G[VM_G_C1] * sg / G[VM_G_LMAX];
+    return G[VM_G_C1] * G[VM_G_K1] * sp + G[VM_G_ETA] * V;
+}
+
+/* PE2: Fpe2 = min(0, c2 (exp(k2 (L - Lr2)) - 1)); *d = dFpe2/dL */
+VM_INLINE double vm_pe2(const double *G, double L, double *d)
+{
+    double arg = G[VM_G_K2] * (L - G[VM_G_LR2]);
+    double c2 = G[VM_G_C2], e, f;
+    *d = 0.0;
+    if ((c2 <= 0.0 && arg <= 0.0) || (c2 >= 0.0 && arg >= 0.0))
+        return 0.0;     /* c2 (e^arg - 1) >= 0: the min(0, ...) is 0 */
+    if (arg > VM_EXP_MAX) arg = VM_EXP_MAX;
+    e = exp(arg);
+    f = c2 * (e - 1.0);
+    if (f < 0.0) {
+        *d = (arg >= VM_EXP_MAX) ? 0.0 : c2 * G[VM_G_K2] * e;
+        return f;
+    }
+    return 0.0;
+}
+
+/* L clamped to [VM_LCLAMP_LO, VM_LCLAMP_HI]; *dLc = dLc/dL */
+VM_INLINE double vm_clampL(double L, double *dLc)
+{
+    if (L < VM_LCLAMP_LO) { *dLc = 0.0; return VM_LCLAMP_LO; }
+    if (L > VM_LCLAMP_HI) { *dLc = 0.0; return VM_LCLAMP_HI; }
+    *dLc = 1.0;
+    return L;
+}
+
+/* FL = exp(-|(L^beta - 1)/omega|^rho); *dfl = dFL/dL */
+VM_INLINE double vm_fl(const double *tp, double Lc, double dLc, double *dfl)
+{
+    double beta = tp[VM_T_BETA], om = tp[VM_T_OMEGA], rho = tp[VM_T_RHO];
+    double lb = pow(Lc, beta);
+    double w = (lb - 1.0) / om;
+    double aw = fabs(w);
+    if (aw > 0.0) {
+        double p = pow(aw, rho);
+        double fl = exp(-p);
+        *dfl = -fl * rho * p / aw * (w > 0 ? 1.0 : -1.0) * beta * lb / Lc / om * dLc;
+        return fl;
+    }
+    *dfl = 0.0;
+    return 1.0;
+}
+
+/* FV: (Vmax - V)/(Vmax + (cV0 + cV1 L) V) for V <= 0,
+ * (bV - (aV0 + aV1 L + aV2 L^2) V)/(bV + V) for V > 0; derivatives in L, V */
+VM_INLINE double vm_fv(const double *tp, double Lc, double dLc, double V,
+                       double *dL, double *dV)
+{
+    double vmax = tp[VM_T_VMAX];
+    if (V <= 0.0) {
+        double c = tp[VM_T_CV0] + tp[VM_T_CV1] * Lc;
+        double den = vmax + c * V;
+        double lim = -VM_FV_DEN_MIN * fabs(vmax);
+        if (den > lim) {
+            den = lim;
+            *dL = 0.0;
+            *dV = -1.0 / den;
+            return (vmax - V) / den;
+        }
+        *dL = -(vmax - V) * tp[VM_T_CV1] * V / (den * den) * dLc;
+        *dV = (-den - (vmax - V) * c) / (den * den);
+        return (vmax - V) / den;
+    } else {
+        double bv = tp[VM_T_BV];
+        double a = tp[VM_T_AV0] + tp[VM_T_AV1] * Lc + tp[VM_T_AV2] * Lc * Lc;
+        double num = bv - a * V;
+        double den = bv + V;
+        *dL = -(tp[VM_T_AV1] + 2.0 * tp[VM_T_AV2] * Lc) * V / den * dLc;
+        *dV = (-a * den - num) / (den * den);
+        return num / den;
+    }
+}
+
+/* nf = nf0 + nf1 (1/Lx - 1) (floored); *dn = dnf/dLx */
+VM_INLINE double vm_type_nf(const double *tp, double Lx, double *dn)
+{
+    double nf = tp[VM_T_NF0] + tp[VM_T_NF1] * (1.0 / Lx - 1.0);
+    if (nf < VM_NF_MIN) { *dn = 0.0; return VM_NF_MIN; }
+    *dn = -tp[VM_T_NF1] / (Lx * Lx);
+    return nf;
+}
+
+/* Natural Continuous weights' denominator D = sum_{k: Ueff >= U_k} (Ueff - U_k)
+ * (0 -> 1, SPEC 3) and dD/dUeff */
+VM_INLINE double vm_nc_denominator(double Ueff, const double *uthr, int nu, double *dD)
+{
+    double D = 0.0;
+    int nrec = 0, j;
+    for (j = 0; j < nu; j++)
+        if (Ueff >= uthr[j]) { D += Ueff - uthr[j]; nrec++; }
+    if (D == 0.0) { *dD = 0.0; return 1.0; }
+    *dD = (double)nrec;
+    return D;
+}
+
+/* Natural strategies' frequency envelope of a unit (SPEC 3) */
+VM_INLINE double vm_envelope(const double *tp, double thr, double U)
+{
+    if (thr >= 1.0 || U < thr) return 0.0;
+    return tp[VM_T_FMIN] + (tp[VM_T_FMAX] - tp[VM_T_FMIN]) * (U - thr) / (1.0 - thr);
+}
+
+#endif
