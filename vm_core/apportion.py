@@ -5,7 +5,10 @@ PCSA, in recruitment order within the fiber type.
 """
 from __future__ import annotations
 
+import math
+
 from .errors import ValidationError
+from .limits import MAX_UNITS_PER_TYPE, unit_count_rule
 
 METHODS = ("default", "geometric", "equal", "manual")
 
@@ -38,9 +41,16 @@ def apportion_geometric(fraction: float, n_units: int, g: float, fiber_type: str
         return []
     if not g > -1:
         raise ValidationError(f"fiber type {fiber_type!r}", "fractional increase", g, "must be > -1")
-    w = [(1.0 + g) ** k for k in range(n_units)]
-    s = sum(w)
-    return [fraction * x / s for x in w]
+    try:
+        w = [(1.0 + g) ** k for k in range(n_units)]
+        s = math.fsum(w)
+        out = [fraction * x / s for x in w]
+    except (OverflowError, ZeroDivisionError):
+        out = [math.inf]
+    if not all(math.isfinite(x) for x in out):
+        raise ValidationError(f"fiber type {fiber_type!r}", "fractional increase", g,
+                              f"too large for {n_units} units (the largest unit would overflow)")
+    return out
 
 
 def apportion_equal(fraction: float, n_units: int) -> list[float]:
@@ -53,6 +63,8 @@ def apportion_equal(fraction: float, n_units: int) -> list[float]:
 def apportion(method: str, fraction: float, n_units: int, rank: float = 0.0, g: float = 0.0,
               fiber_type: str = "") -> list[float]:
     """Dispatch on *method* ("default", "geometric", "equal")."""
+    if n_units > MAX_UNITS_PER_TYPE:
+        raise ValidationError(f"fiber type {fiber_type!r}", "units", n_units, unit_count_rule())
     if method == "default":
         return apportion_default(fraction, n_units, rank, fiber_type)
     if method == "geometric":
@@ -73,7 +85,10 @@ def parse_method(s: str) -> tuple[str, float]:
     """Parse a stored method string into (method, g)."""
     s = (s or "default").strip()
     if s.endswith("-geometric"):
-        return "geometric", float(s[: -len("-geometric")])
+        g = float(s[: -len("-geometric")].strip().replace("_", "x"))
+        if not math.isfinite(g):
+            raise ValueError(f"apportion method {s!r}: the fractional increase must be finite")
+        return "geometric", g
     if s in ("default", "equal", "manual"):
         return s, 0.0
     raise ValueError(f"unknown apportion method {s!r}")

@@ -32,7 +32,16 @@ class ValidationError(VMError, ValueError):
         self.field = field
         self.value = value
         self.rule = rule
-        super().__init__(f"{owner}: {field} = {value!r} refused: {rule}")
+        super().__init__(f"{owner}: {field} = {short_repr(value)} refused: {rule}")
+
+
+def short_repr(value, limit: int = 60) -> str:
+    """repr(value), cut to *limit* characters (a 400-digit integer stays one short line)."""
+    try:
+        r = repr(value)
+    except ValueError:   # an int beyond Python's digit limit
+        r = f"<integer of {value.bit_length()} bits>"
+    return r if len(r) <= limit else r[: limit - 3] + "..."
 
 
 class FileFormatError(VMError):

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import copy
 import math
+import re
 from dataclasses import dataclass, field, fields
 
 from .errors import ValidationError
@@ -108,22 +109,48 @@ TIME_CONSTANTS = ("Tf1", "Tf2", "Tf3", "Tf4")
 F05_SCALES = ("time-constants", "time-constants-and-v05", "none")
 
 
+_NUMBER_TEXT = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|[+-]?(inf|infinity|nan)", re.IGNORECASE)
+
+
+def parse_number(owner: str, field_: str, text: str) -> float:
+    """A number typed or read as text: decimal notation only (Python's own
+    float() also takes "1_5" as 15; that is refused here)."""
+    s = str(text).strip()
+    if not _NUMBER_TEXT.fullmatch(s):
+        raise ValidationError(owner, field_, text, "must be a number")
+    return float(s)
+
+
 def _finite_number(owner: str, field_: str, value) -> float:
     """Convert *value* to a finite float or raise :class:`ValidationError`."""
+    orig = value
     if isinstance(value, bool):
         raise ValidationError(owner, field_, value, "must be a number")
     if isinstance(value, str):
-        try:
-            value = float(value.strip())
-        except ValueError:
-            raise ValidationError(owner, field_, value, "must be a number") from None
+        value = parse_number(owner, field_, value)
     try:
         x = float(value)
+    except OverflowError:
+        raise ValidationError(owner, field_, orig, "must be a finite number") from None
     except (TypeError, ValueError):
-        raise ValidationError(owner, field_, value, "must be a number") from None
+        raise ValidationError(owner, field_, orig, "must be a number") from None
     if not math.isfinite(x):
-        raise ValidationError(owner, field_, value, "must be a finite number")
+        raise ValidationError(owner, field_, orig, "must be a finite number")
     return x
+
+
+def stored_number(owner: str, field_: str, value) -> float:
+    """A number read from a file, as a float: non-finite values are kept (and
+    reported by the entry checks), anything that is not a number, or an
+    integer too large for a float, is refused."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        import numpy as np
+        if not isinstance(value, (np.integer, np.floating)):
+            raise ValidationError(owner, field_, value, "must be a number")
+    try:
+        return float(value)
+    except OverflowError:
+        raise ValidationError(owner, field_, value, "must be a finite number") from None
 
 
 # ---------------------------------------------------------------------------
@@ -185,12 +212,31 @@ class FiberType:
 
     @classmethod
     def from_dict(cls, d: dict) -> "FiberType":
+        """From a dict of fields (a file's or a snapshot's); a field that is not
+        a number raises :class:`ValidationError` naming it."""
         ft = cls()
+        if not isinstance(d, dict):
+            raise ValidationError("fiber type", "fields", type(d).__name__, "must be an object of named fields")
+        if "name" in d:
+            ft.name = str(d["name"])
         for f in fields(cls):
-            if f.name in d:
+            if f.name in d and f.name != "name":
                 v = d[f.name]
-                setattr(ft, f.name, str(v) if f.name in ("name", "comments") else float(v))
+                setattr(ft, f.name, str(v) if f.name == "comments" else stored_number(ft.label, f.name, v))
         return ft
+
+    def entry_problems(self) -> list[str]:
+        """Values outside the entry tier (kept on load, reported)."""
+        out = []
+        for a in NUMERIC_FIELDS:
+            v = getattr(self, a)
+            if not math.isfinite(v):
+                out.append(f"{self.label}: {FIELD_LABELS.get(a, a)} = {v!r} is not finite")
+        if math.isfinite(self.f05) and not self.f05 > 0:
+            out.append(f"{self.label}: f0.5 = {self.f05!r} should be > 0 pps")
+        if not (0 <= self.fmin < self.fmax):
+            out.append(f"{self.label}: Fmin = {self.fmin!r}, Fmax = {self.fmax!r} should satisfy 0 <= Fmin < Fmax")
+        return out
 
     def copy(self) -> "FiberType":
         return copy.copy(self)
@@ -441,12 +487,25 @@ class GeneralParameters:
     @classmethod
     def from_dict(cls, d: dict) -> "GeneralParameters":
         g = cls()
+        if not isinstance(d, dict):
+            raise ValidationError("general parameters", "fields", type(d).__name__,
+                                  "must be an object of named fields")
         for a in GENERAL_NUMERIC:
             if a in d:
-                setattr(g, a, float(d[a]))
+                setattr(g, a, stored_number("general parameters", a, d[a]))
         g.comments = str(d.get("comments", ""))
         g.version = d.get("version")
         return g
+
+    def entry_problems(self) -> list[str]:
+        """Values outside the entry tier (kept on load, reported)."""
+        out = []
+        for a in GENERAL_NUMERIC:
+            try:
+                check_general_entry(a, getattr(self, a))
+            except ValidationError as e:
+                out.append(f"general parameter {a} = {getattr(self, a)!r}: {e.rule}")
+        return out
 
     def set(self, attr: str, value) -> None:
         """Set one parameter with the entry rules (sarcomere length does not
@@ -557,6 +616,13 @@ class FiberTypeDatabase(NamedCollection):
                 ft.FL_omega = w
         self.general.sarcomere_length = new
 
+    def entry_problems(self) -> list[str]:
+        """Every value outside the entry tier (SPEC 1.4), for the load report."""
+        out = self.general.entry_problems()
+        for ft in self.fiber_types:
+            out += ft.entry_problems()
+        return out
+
     def check_names(self) -> None:
         """Refuse duplicate names among named fiber types (SPEC 1.4)."""
         dup = self.duplicate_names()
@@ -568,11 +634,13 @@ class FiberTypeDatabase(NamedCollection):
         """The fiber types a save writes: named columns only."""
         return [ft for ft in self.fiber_types if ft.name]
 
-    def save(self, path) -> None:
-        """Save atomically; the format follows the extension (.json or .mat)."""
+    def save(self, path) -> list[str]:
+        """Save atomically; the format follows the extension (.json or .mat).
+        Returns the files written."""
         from .io import save_fiber_types
-        save_fiber_types(self, path)
+        written = save_fiber_types(self, path)
         self.path = str(path)
+        return written
 
 
 def default_fiber_type() -> FiberType:

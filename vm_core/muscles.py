@@ -13,7 +13,9 @@ from dataclasses import dataclass, field
 
 from .apportion import apportion, format_method, parse_method
 from .errors import MappingError, ValidationError
-from .fibertypes import FiberTypeDatabase, GeneralParameters, _finite_number
+from .fibertypes import FiberTypeDatabase, GeneralParameters, _finite_number, stored_number
+from .limits import (LMAX_PLAUSIBLE, MAX_UNITS_PER_TYPE, check_unit_count, lmax_buildable,
+                     lmax_plausible, unit_count_rule)
 from .naming import NamedCollection
 
 DENSITY = 1.06  # g/cm^3
@@ -89,9 +91,30 @@ class Allocation:
                 "units": list(self.units)}
 
     @classmethod
-    def from_dict(cls, d: dict) -> "Allocation":
-        m, g = parse_method(d.get("method", "default"))
-        return cls(float(d["fraction"]), int(d["n_units"]), [float(x) for x in d.get("units", [])], m, g)
+    def from_dict(cls, d: dict, owner: str = "muscle", fiber_type: str = "") -> "Allocation":
+        """From a file's (or a snapshot's) dict.  Refuses, naming *owner* and
+        *fiber_type*: a fraction that is not a number, n_units that is not a
+        whole number 0..1000, and a units list whose length differs from
+        n_units (or is not a list of numbers)."""
+        if not isinstance(d, dict):
+            raise ValidationError(owner, fiber_type or "fiber type", type(d).__name__,
+                                  "must be an object with fraction, n_units, method, units")
+        P = stored_number(owner, f"PCSA fraction of {fiber_type}", d["fraction"])
+        N = check_unit_count(owner, fiber_type, d["n_units"])
+        units = d.get("units", [])
+        if not isinstance(units, (list, tuple)):
+            raise ValidationError(owner, f"units of {fiber_type}", type(units).__name__, "must be a list of numbers")
+        if len(units) > MAX_UNITS_PER_TYPE:
+            raise ValidationError(owner, f"unit list of {fiber_type}", f"{len(units)} values", unit_count_rule())
+        if len(units) != N:
+            raise ValidationError(owner, f"unit list of {fiber_type}", f"{len(units)} values",
+                                  f"must hold n_units = {N} values")
+        units = [stored_number(owner, f"unit {k + 1} of {fiber_type}", x) for k, x in enumerate(units)]
+        try:
+            m, g = parse_method(str(d.get("method", "default")))
+        except ValueError as e:
+            raise ValidationError(owner, f"method of {fiber_type}", d.get("method"), str(e)) from None
+        return cls(P, N, units, m, g)
 
     def text(self) -> str:
         """The original's "P/N" cell text."""
@@ -130,11 +153,32 @@ class Muscle:
 
     @classmethod
     def from_dict(cls, d: dict) -> "Muscle":
-        m = cls(str(d.get("name", "")), float(d["mass"]), float(d["L0"]), float(d["L0T"]),
-                float(d["Lpath"]), float(d["Ur"]))
-        m.alloc = {n: Allocation.from_dict(a) for n, a in d.get("fiber_types", {}).items()
-                   if a.get("fraction") or a.get("n_units")}
+        """From a file's (or a snapshot's) dict; see :meth:`Allocation.from_dict`."""
+        if not isinstance(d, dict):
+            raise ValidationError("muscle", "fields", type(d).__name__, "must be an object of named fields")
+        m = cls(str(d.get("name", "")))
+        for attr in ("mass", "L0", "L0T", "Lpath", "Ur"):
+            if attr not in d:
+                raise ValidationError(m.label, attr, None, "is missing")
+            setattr(m, attr, stored_number(m.label, attr, d[attr]))
+        fts = d.get("fiber_types", {})
+        if not isinstance(fts, dict):
+            raise ValidationError(m.label, "fiber_types", type(fts).__name__, "must be an object keyed by fiber type")
+        for n, a in fts.items():
+            al = Allocation.from_dict(a, m.label, str(n))
+            if al.used:
+                m.alloc[str(n)] = al
         return m
+
+    def entry_problems(self) -> list[str]:
+        """Morphometry values outside the entry tier (kept on load, reported)."""
+        out = []
+        for attr in ("mass", "L0", "L0T", "Lpath", "Ur"):
+            try:
+                check_muscle_entry(self, attr, getattr(self, attr))
+            except ValidationError as e:
+                out.append(f"{self.label}: {MUSCLE_LABELS[attr]} = {getattr(self, attr)!r}: {e.rule}")
+        return out
 
     def copy(self) -> "Muscle":
         return copy.deepcopy(self)
@@ -222,10 +266,7 @@ def parse_fraction_units(text: str, owner: str = "muscle", ft: str = "") -> tupl
     P = _finite_number(owner, label, p)
     if n is None:
         return P, -1
-    N = _finite_number(owner, label, n)
-    if N != int(N):
-        raise ValidationError(owner, label, text, "the number of units must be a whole number")
-    return P, int(N)
+    return P, check_unit_count(owner, ft, n.strip())
 
 
 @dataclass
@@ -233,8 +274,9 @@ class SaveIssue:
     """A problem found before save or export, with the choices it offers.
 
     kind is 'duplicate-names' (choices: cancel), 'fractions' (rescale / as-is /
-    cancel), 'units' (rescale / as-is / cancel) or 'zero-units' (continue /
-    cancel).
+    cancel), 'units' (rescale / as-is / cancel), 'lmax' (as-is / cancel: a
+    derived Lmax outside 0.5..1.8 L0, the message naming the muscles) or
+    'zero-units' (continue / cancel).
     """
 
     kind: str
@@ -365,10 +407,7 @@ class MuscleDatabase(NamedCollection):
         if n_units is None or n_units == -1:
             N = old.n_units
         else:
-            Nf = _finite_number(m.label, f"units of {ft}", n_units)
-            if Nf != int(Nf) or Nf < 0:
-                raise ValidationError(m.label, f"units of {ft}", n_units, "must be a non-negative whole number")
-            N = int(Nf)
+            N = check_unit_count(m.label, ft, n_units)   # the limit, before allocating
         if N == 0 and P != 0:
             raise ValidationError(m.label, f"units of {ft}", N,
                                   "0 units only with PCSA fraction 0 (give P/N, e.g. 0.5/2)")
@@ -464,12 +503,35 @@ class MuscleDatabase(NamedCollection):
                     out.append(SaveIssue("units", f"The units of {ft} in {m.label} sum to {sum(a.units):.4g}, "
                                          f"not its fraction {a.fraction:.4g}", ("rescale", "as-is", "cancel"),
                                          i, ft))
+        odd = self.implausible_lmax(idx)
+        if odd:
+            lo, hi = LMAX_PLAUSIBLE
+            out.append(SaveIssue("lmax", "Lmax outside the plausible " f"{lo:g}..{hi:g} L0 (check L0, L0T and "
+                                 "Lpath): " + ", ".join(f"{self.muscles[i].name} ({lm:.4g})" for i, lm in odd),
+                                 ("as-is", "cancel")))
         zero = [f"{self.muscles[i].name}/{ft} unit {k + 1}" for i in idx if self.muscles[i].name
                 for ft, a in self.muscles[i].alloc.items() if a.fraction > 0
                 for k, u in enumerate(a.units) if u == 0]
         if zero:
             out.append(SaveIssue("zero-units", "Motor units with PCSA 0: " + ", ".join(zero[:20])
                                  + (" ..." if len(zero) > 20 else ""), ("continue", "cancel")))
+        return out
+
+    def lmax_plausible(self, i: int) -> bool:
+        """True when muscle *i*'s derived Lmax lies in [0.5, 1.8] L0 (rows
+        outside it are marked; save and export ask, naming them)."""
+        return lmax_plausible(self.derived(self.muscles[i]).lmax)
+
+    def implausible_lmax(self, indices=None) -> list[tuple[int, float]]:
+        """(index, Lmax) of the named muscles whose Lmax is not plausible."""
+        idx = range(len(self.muscles)) if indices is None else indices
+        out = []
+        for i in idx:
+            m = self.muscles[i]
+            if m.name:
+                lm = self.derived(m).lmax
+                if not lmax_plausible(lm):
+                    out.append((i, lm))
         return out
 
     def rescale_fractions(self, i: int) -> None:
@@ -517,6 +579,10 @@ class MuscleDatabase(NamedCollection):
         m = self.muscles[i]
         for attr in ("mass", "L0", "L0T", "Lpath", "Ur"):
             check_muscle_entry(m, attr, getattr(m, attr))
+        lmax = self.derived(m).lmax
+        if not lmax_buildable(lmax):
+            raise ValidationError(m.label, "Lmax", lmax, "must be finite and > 0 L0: the path Lpath cannot "
+                                  "hold the tendon (check L0, L0T and Lpath)")
         used = [ft for ft, a in m.alloc.items() if a.fraction > 0]
         if not used:
             raise ValidationError(m.label, "PCSA fractions", 0, "at least one fiber type needs P > 0")
@@ -603,12 +669,19 @@ class MuscleDatabase(NamedCollection):
     def saved_muscles(self) -> list[Muscle]:
         return [m for m in self.muscles if m.name]
 
-    def save(self, path) -> None:
+    def save(self, path, replace_fiber_types: bool = False) -> list[str]:
         """Save atomically (.json or .mat by extension).  Duplicate names are
-        refused; other checks are the caller's (see :meth:`save_issues`)."""
+        refused; other checks are the caller's (see :meth:`save_issues`).
+
+        A .mat save also writes a .mat copy of a .json (or shipped) fiber-type
+        database beside the file (see :func:`vm_core.io.mat_fiber_type_plan`);
+        a different existing file of that name is replaced only with
+        *replace_fiber_types*.  Returns the files written (this one first).
+        """
         dup = self.duplicate_names()
         if dup:
             raise ValidationError("muscle database", "Muscle_Name", dup, "muscle names must be unique")
         from .io import save_muscles
-        save_muscles(self, path)
+        written = save_muscles(self, path, replace_fiber_types=replace_fiber_types)
         self.path = str(path)
+        return written

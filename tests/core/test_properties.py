@@ -3,6 +3,8 @@ edit commands, undone, gives back the identical database."""
 import copy
 import string
 
+from pathlib import Path
+
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
@@ -67,9 +69,11 @@ def test_random_fiber_databases_round_trip(tmp_path, db, ext):
 @SETTINGS
 @given(mdb=muscle_databases(), ext=st.sampled_from(["json", "mat"]))
 def test_random_muscle_databases_round_trip(tmp_path, mdb, ext):
-    ft = tmp_path / "ft.json"
+    import tempfile
+    folder = Path(tempfile.mkdtemp(dir=tmp_path))   # one per example: a .mat save writes ft.mat beside it
+    ft = folder / "ft.json"
     mdb.fiber_type_db.save(ft)
-    p = tmp_path / f"m.{ext}"
+    p = folder / f"m.{ext}"
     mdb.save(p)
     back = vm_core.load(p)
     assert back == mdb

@@ -6,7 +6,8 @@ import math
 import os
 from pathlib import Path
 
-from ..errors import FileFormatError
+from ..errors import FileFormatError, ValidationError
+from ..limits import MAX_FIBER_TYPES, MAX_MUSCLES
 from ..fibertypes import FIBER_FIELDS, FiberType, FiberTypeDatabase, GeneralParameters
 from ..muscles import Derived, Muscle, MuscleDatabase, RECRUITMENT, OUTPUTS
 from .atomic import atomic_write_text
@@ -35,10 +36,22 @@ def fiber_types_to_json(db: FiberTypeDatabase) -> dict:
     }
 
 
+def _list(d: dict, key: str, path, limit: int, what: str) -> list:
+    v = d.get(key)
+    if not isinstance(v, list):
+        raise FileFormatError(path, f"'{key}' must be a list of {what}")
+    if len(v) > limit:
+        raise FileFormatError(path, f"{len(v)} {what}: at most {limit} {what} per database")
+    return v
+
+
 def fiber_types_from_json(d: dict, path) -> FiberTypeDatabase:
+    items = _list(d, "fiber_types", path, MAX_FIBER_TYPES, "fiber types")
     try:
-        fts = [FiberType.from_dict(x) for x in d["fiber_types"]]
+        fts = [FiberType.from_dict(x) for x in items]
         general = GeneralParameters.from_dict(d.get("general", {}))
+    except ValidationError as e:
+        raise FileFormatError(path, str(e)) from None
     except (KeyError, TypeError, ValueError, AttributeError) as e:
         raise FileFormatError(path, f"fiber-type database is damaged ({type(e).__name__}: {e})") from None
     return FiberTypeDatabase(fts, general, path=str(path))
@@ -83,8 +96,9 @@ def muscles_to_json(mdb: MuscleDatabase, target) -> dict:
 
 def muscles_from_json(d: dict, path):
     """Return (MuscleDatabase without fiber types, stored fiber-type path)."""
+    items = _list(d, "muscles", path, MAX_MUSCLES, "muscles")
     try:
-        mdb = MuscleDatabase(muscles=[Muscle.from_dict(x) for x in d["muscles"]])
+        mdb = MuscleDatabase(muscles=[Muscle.from_dict(x) for x in items])
         mdb.recruitment = d.get("recruitment", "natural-discrete")
         if mdb.recruitment not in RECRUITMENT:
             raise ValueError(f"unknown recruitment strategy {mdb.recruitment!r}")
@@ -92,6 +106,8 @@ def muscles_from_json(d: dict, path):
         mdb.comments = str(d.get("comments", ""))
         mdb.default_apportion_method = d.get("default_apportion_method", "default")
         stored = str(d.get("fiber_type_database", ""))
+    except ValidationError as e:
+        raise FileFormatError(path, str(e)) from None
     except (KeyError, TypeError, ValueError, AttributeError) as e:
         raise FileFormatError(path, f"muscle database is damaged ({type(e).__name__}: {e})") from None
     mdb.fiber_type_path = stored

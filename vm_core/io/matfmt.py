@@ -5,7 +5,8 @@ import numpy as np
 import scipy.io as sio
 
 from ..apportion import format_method, parse_method
-from ..errors import FileFormatError
+from ..errors import FileFormatError, ValidationError
+from ..limits import MAX_FIBER_TYPES, MAX_MUSCLES, MAX_UNITS_PER_TYPE, check_unit_count, unit_count_rule
 from ..fibertypes import (FIBER_FIELDS, GENERAL_FIELDS, FiberType, FiberTypeDatabase,
                           GeneralParameters, default_fiber_type)
 from ..muscles import (OUTPUTS, OUTPUTS_FROM_ORIGINAL, RECRUITMENT, RECRUITMENT_FROM_ORIGINAL,
@@ -109,6 +110,14 @@ def read_fiber_types(mat: dict, path) -> FiberTypeDatabase:
         ftd = mat["Fiber_Type_Database"]
         gp = mat.get("FTD_General_Parameters")
         names = _struct_fields(ftd)
+        if not names:
+            raise FileFormatError(path, f"Fiber_Type_Database is a {np.asarray(ftd).dtype} array, not the "
+                                  "struct array of fiber types")
+        if gp is not None and not _struct_fields(gp):
+            raise FileFormatError(path, f"FTD_General_Parameters is a {np.asarray(gp).dtype} array, not a struct")
+        if np.asarray(ftd).size > MAX_FIBER_TYPES:
+            raise FileFormatError(path, f"{np.asarray(ftd).size} fiber types: at most {MAX_FIBER_TYPES} fiber "
+                                  "types per database")
         fts = []
         for k, e in enumerate(np.asarray(ftd).ravel()):
             ft = default_fiber_type()
@@ -143,6 +152,8 @@ def read_fiber_types(mat: dict, path) -> FiberTypeDatabase:
             general.version = mat_string(g0["Version"])
     except (TypeError, ValueError, IndexError, KeyError) as e:
         raise FileFormatError(path, f"damaged fiber-type database ({e})") from None
+    except OverflowError as e:
+        raise FileFormatError(path, f"damaged fiber-type database (a number out of range: {e})") from None
     db = FiberTypeDatabase([f for f, _e in fts], general, path=str(path))
     db.load_report = report
     return db
@@ -176,10 +187,17 @@ def read_muscles(mat: dict, path):
     stored derived values per muscle)."""
     try:
         mm = mat["Muscle_Morph"]
+        if not _struct_fields(mm) or not _struct_fields(mat["Muscle_Model_Parameters"]):
+            raise FileFormatError(path, "Muscle_Morph and Muscle_Model_Parameters must be struct arrays")
+        if np.asarray(mm).size > MAX_MUSCLES:
+            raise FileFormatError(path, f"{np.asarray(mm).size} muscles: at most {MAX_MUSCLES} muscles "
+                                  "per database")
         mp = np.asarray(mat["Muscle_Model_Parameters"]).ravel()[0]
         pnames = _struct_fields(mat["Muscle_Model_Parameters"])
         ft_file = mat_string(mp["Fiber_Type_Database_File"]) if "Fiber_Type_Database_File" in pnames else ""
         cols = mat_cell_strings(mp["Fiber_Type_Names"]) if "Fiber_Type_Names" in pnames else []
+        if len(cols) > MAX_FIBER_TYPES:
+            raise FileFormatError(path, f"{len(cols)} fiber types: at most {MAX_FIBER_TYPES}")
         mdb = MuscleDatabase()
         rt = mat_string(mp["Recruitment_Type"]) if "Recruitment_Type" in pnames else "Natural"
         if rt not in RECRUITMENT_FROM_ORIGINAL:
@@ -200,19 +218,24 @@ def read_muscles(mat: dict, path):
             fr = mat_vector(e["Fractional_PCSA"]).ravel()
             up = np.atleast_2d(mat_vector(e["Unit_PCSA"]))
             methods = mat_cell_strings(e["Apportion_Method"]) if "Apportion_Method" in e.dtype.names else []
+            if up.shape[0] > MAX_UNITS_PER_TYPE:
+                raise ValidationError(m.label, "Unit_PCSA", f"{up.shape[0]} rows", unit_count_rule())
             for j, name in enumerate(cols):
-                n = int(round(nu[j])) if j < len(nu) else 0
+                n = check_unit_count(m.label, name, nu[j]) if j < len(nu) else 0
                 p = float(fr[j]) if j < len(fr) else 0.0
-                units = [float(x) for x in up[:n, j]] if n and up.size else []
-                if len(units) < n:
-                    units += [0.0] * (n - len(units))
+                if n and (up.ndim != 2 or up.shape[0] < n or up.shape[1] <= j):
+                    raise ValidationError(m.label, f"Unit_PCSA of {name}", f"shape {up.shape}",
+                                          f"must hold Number_Units = {n} values in column {j + 1}")
+                units = [float(x) for x in up[:n, j]] if n else []
                 meth, g = parse_method(methods[j]) if j < len(methods) else ("default", 0.0)
                 if p or n:  # a 0/0 column is the same as no allocation
                     m.alloc[name] = Allocation(p, n, units, meth, g)
             stored.append({k: mat_number(e[k]) for k in ("Muscle_PCSA", "F0", "Lmax")
                            if k in e.dtype.names and np.asarray(e[k]).size == 1})
             mdb.muscles.append(m)
-    except (TypeError, ValueError, IndexError, KeyError) as e:
+    except ValidationError as e:
+        raise FileFormatError(path, str(e)) from None
+    except (TypeError, ValueError, IndexError, KeyError, OverflowError) as e:
         raise FileFormatError(path, f"damaged muscle database ({type(e).__name__}: {e})") from None
     mdb.path = str(path)
     mdb.fiber_type_path = ft_file
