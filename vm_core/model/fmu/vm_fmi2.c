@@ -73,8 +73,7 @@ typedef struct {
     char *name;
     int logging;
     const vm_fmu_model *md;
-    vm_fmu_kernel *k;
-    double *state;             /* nstate doubles */
+    vm_fmu_kernel *k;          /* the model and its integrator state */
     double *backup;            /* nstate doubles: the state before a do-step */
     size_t nstate;
     io_t io;
@@ -149,7 +148,7 @@ static void start_values(inst_t *in) {
 }
 
 static void initialise(inst_t *in) {
-    vm_fmu_initial_state(in->k, in->state, in->io.cur[VR_LENGTH] * 100.0);
+    vm_fmu_initial_state(in->k, in->io.cur[VR_LENGTH] * 100.0);
     in->io.initialised = 1;
     in->io.has_prev = 0;
     in->io.time = in->io.start_time;
@@ -177,8 +176,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     fmi2CallbackFunctions cb;
     inst_t *in;
     const char *why = "";
-    size_t ksize, nlen;
-    void *kmem;
+    size_t nlen;
     (void)fmuResourceLocation;
     (void)visible;
     if (!functions) return NULL;
@@ -199,37 +197,29 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
                 fmuGUID ? fmuGUID : "(null)", md->identifier, md->guid);
         return NULL;
     }
-    ksize = vm_fmu_kernel_size(md, &why);
-    if (!ksize) {
-        log_msg(&cb, instanceName, fmi2Error, "logStatusError",
-                "fmi2Instantiate: the embedded model does not fit the kernel: %s", why);
-        return NULL;
-    }
     in = (inst_t *)mem_alloc(&cb, 1, sizeof *in);
     if (!in) return NULL;
     memset(in, 0, sizeof *in);
     in->cb = cb;
     in->md = md;
     in->logging = loggingOn ? 1 : 0;
+    in->k = vm_fmu_kernel_new(md, &why);
+    if (!in->k) {
+        log_msg(&cb, instanceName, fmi2Error, "logStatusError",
+                "fmi2Instantiate: the embedded model cannot run: %s", why);
+        mem_free(&cb, in);
+        return NULL;
+    }
     nlen = strlen(instanceName) + 1;
     in->name = (char *)mem_alloc(&cb, nlen, 1);
-    kmem = mem_alloc(&cb, 1, ksize);
     if (in->name) memcpy(in->name, instanceName, nlen);
-    if (kmem) {
-        memset(kmem, 0, ksize);
-        in->k = vm_fmu_kernel_init(kmem, md);
-    }
-    if (in->k) {
-        in->nstate = vm_fmu_state_len(in->k);
-        in->state = (double *)mem_alloc(&cb, in->nstate, sizeof(double));
-        in->backup = (double *)mem_alloc(&cb, in->nstate, sizeof(double));
-    }
-    if (!in->name || !in->k || !in->state || !in->backup) {
+    in->nstate = vm_fmu_state_len(in->k);
+    in->backup = (double *)mem_alloc(&cb, in->nstate, sizeof(double));
+    if (!in->name || !in->backup) {
         log_msg(&cb, instanceName, fmi2Error, "logStatusError", "fmi2Instantiate: out of memory");
         mem_free(&cb, in->name);
-        mem_free(&cb, kmem);
-        mem_free(&cb, in->state);
         mem_free(&cb, in->backup);
+        vm_fmu_kernel_free(in->k);
         mem_free(&cb, in);
         return NULL;
     }
@@ -245,9 +235,8 @@ void fmi2FreeInstance(fmi2Component c) {
     fmi2CallbackFunctions cb;
     if (!in) return;
     cb = in->cb;
-    mem_free(&cb, in->state);
     mem_free(&cb, in->backup);
-    mem_free(&cb, in->k);
+    vm_fmu_kernel_free(in->k);
     mem_free(&cb, in->name);
     mem_free(&cb, in);
 }
@@ -294,8 +283,8 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
     if (in->logging)
         log_msg(&in->cb, in->name, fmi2OK, "logAll",
                 "initialised at length %.17g m: fascicle length %.17g L0, force %.17g N",
-                in->io.cur[VR_LENGTH], vm_fmu_fascicle_length(in->state),
-                vm_fmu_force(in->k, in->state, in->io.cur[VR_LENGTH] * 100.0) * in->md->F0);
+                in->io.cur[VR_LENGTH], vm_fmu_fascicle_length(in->k),
+                vm_fmu_force(in->k, in->io.cur[VR_LENGTH] * 100.0) * in->md->F0);
     return fmi2OK;
 }
 
@@ -321,11 +310,11 @@ static double output_value(inst_t *in, fmi2ValueReference vr) {
     double lmt = in->io.cur[VR_LENGTH] * 100.0;
     switch (vr) {
     case VR_LENGTH: case VR_ACTIVATION: case VR_FREQUENCY: return in->io.cur[vr];
-    case VR_FORCE: return vm_fmu_force(in->k, in->state, lmt) * md->F0;
+    case VR_FORCE: return vm_fmu_force(in->k, lmt) * md->F0;
     case VR_ACTIVATION_OUT: return clip01(in->io.cur[VR_ACTIVATION]);
-    case VR_FORCE_F0: return vm_fmu_force(in->k, in->state, lmt);
-    case VR_FASCICLE_LENGTH: return vm_fmu_fascicle_length(in->state);
-    case VR_FASCICLE_VELOCITY: return vm_fmu_fascicle_velocity(in->state);
+    case VR_FORCE_F0: return vm_fmu_force(in->k, lmt);
+    case VR_FASCICLE_LENGTH: return vm_fmu_fascicle_length(in->k);
+    case VR_FASCICLE_VELOCITY: return vm_fmu_fascicle_velocity(in->k);
     case VR_MASS: return md->mass;
     case VR_L0: return md->L0;
     case VR_L0T: return md->L0T;
@@ -457,7 +446,7 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
     s->md = in->md;
     s->nstate = in->nstate;
     s->io = in->io;
-    memcpy((double *)(s + 1), in->state, in->nstate * sizeof(double));
+    vm_fmu_save(in->k, (double *)(s + 1));
     *FMUstate = s;
     return fmi2OK;
 }
@@ -469,7 +458,7 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
     if (!s || s->magic != STATE_MAGIC || s->md != in->md || s->nstate != in->nstate)
         return ERR(in, "fmi2SetFMUstate: not a state of this FMU (%s)", in->md->identifier);
     in->io = s->io;
-    memcpy(in->state, (const double *)(s + 1), in->nstate * sizeof(double));
+    vm_fmu_restore(in->k, (const double *)(s + 1));
     return fmi2OK;
 }
 
@@ -686,15 +675,15 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
     if (!isfinite(end[VR_ACTIVATION]) || !isfinite(end[VR_FREQUENCY]))
         return ERR(in, "fmi2DoStep: an input is not finite at the end of the step (t = %g s)",
                    t + h);
-    memcpy(in->backup, in->state, in->nstate * sizeof(double));
-    vm_fmu_advance(in->k, in->state, h, io->cur[VR_LENGTH] * 100.0, end[VR_LENGTH] * 100.0,
+    vm_fmu_save(in->k, in->backup);
+    vm_fmu_advance(in->k, h, io->cur[VR_LENGTH] * 100.0, end[VR_LENGTH] * 100.0,
                    clip01(io->cur[VR_ACTIVATION]), clip01(end[VR_ACTIVATION]),
-                   io->cur[VR_FREQUENCY], end[VR_FREQUENCY], in->md->hmax);
-    L = vm_fmu_fascicle_length(in->state);
-    V = vm_fmu_fascicle_velocity(in->state);
-    F = vm_fmu_force(in->k, in->state, end[VR_LENGTH] * 100.0);
+                   io->cur[VR_FREQUENCY], end[VR_FREQUENCY]);
+    L = vm_fmu_fascicle_length(in->k);
+    V = vm_fmu_fascicle_velocity(in->k);
+    F = vm_fmu_force(in->k, end[VR_LENGTH] * 100.0);
     if (!isfinite(L) || !isfinite(V) || !isfinite(F)) {
-        memcpy(in->state, in->backup, in->nstate * sizeof(double));
+        vm_fmu_restore(in->k, in->backup);
         return ERR(in, "fmi2DoStep: the model left the finite range between t = %g and %g s; "
                        "the state before the step is kept", t, t + h);
     }
