@@ -134,11 +134,30 @@ def _export(args) -> int:
     if missing:
         raise CLIError(f"{args.db}: no muscle {', '.join(map(repr, missing))}; it has "
                        f"{', '.join(repr(n) for n in mdb.names() if n)}")
+    if os.path.splitext(args.output)[1].lower() == ".fmu":
+        return _export_fmu(args, mdb)
     import vm_core.model as vm_model
     warnings = vm_model.export_models(mdb, args.muscle, args.output, recruitment=args.recruitment)
     for w in warnings:
         print(f"warning: {w}", file=sys.stderr)
     print(f"exported {', '.join(args.muscle)} -> {args.output}")
+    return 0
+
+
+def _export_fmu(args, mdb) -> int:
+    """``export ... -o NAME.fmu``: one muscle as an FMI 2.0 co-simulation FMU."""
+    if len(args.muscle) != 1:
+        raise CLIError(f"{args.output}: an FMU holds one muscle; {len(args.muscle)} were named "
+                       f"({', '.join(map(repr, args.muscle))}): export them one by one")
+    from vm_core.model.fmu import export_fmu
+    res = export_fmu(mdb, args.muscle[0], args.output, recruitment=args.recruitment)
+    for w in res.warnings:
+        print(f"warning: {args.muscle[0]}: {w}", file=sys.stderr)
+    if res.binary:
+        print(f"exported {args.muscle[0]} -> {args.output} (FMI 2.0 co-simulation, {res.binary})")
+    else:
+        print(f"exported {args.muscle[0]} -> {args.output} (FMI 2.0 co-simulation, sources only)")
+        print(res.message, file=sys.stderr)
     return 0
 
 
@@ -204,10 +223,11 @@ def register(sub) -> None:
     s.add_argument("--fiber-types", help="fiber-type database (overrides the stored one)")
     s.set_defaults(func=_simulate)
 
-    e = sub.add_parser("export", help="write muscles as a self-contained runnable model file")
+    e = sub.add_parser("export", help="write muscles as a self-contained runnable model file (.json) "
+                       "or one muscle as an FMI 2.0 co-simulation FMU (.fmu)")
     e.add_argument("db", help="muscle database (.json/.mat)")
     e.add_argument("--muscle", required=True, action="append", help="muscle name (repeat for several)")
-    e.add_argument("-o", "--output", required=True, help="model file (.json)")
+    e.add_argument("-o", "--output", required=True, help="model file (.json) or FMU (.fmu, one muscle)")
     e.add_argument("--recruitment", choices=STRATEGY_CHOICES, help="default: the database's strategy")
     e.add_argument("--fiber-types", help="fiber-type database (overrides the stored one)")
     e.set_defaults(func=_export)

@@ -43,7 +43,7 @@ DEFAULT_HMAX = 1e-3     # internal step limit, s (the Python model's default)
 MODEL_RESOURCE = "resources/model.json"
 _GUID_NAMESPACE = uuid.uuid5(uuid.NAMESPACE_URL, "virtual-muscle/fmu")
 
-# value references: the same table as the enum of fmu/vm_fmi2.c
+# value references: the same table as the enum of fmu_csrc/vm_fmi2.c
 VR = {"length": 0, "activation": 1, "frequency": 2, "force": 3, "activation_out": 4,
       "force_f0": 5, "fascicle_length": 6, "fascicle_velocity": 7, "mass": 8, "L0": 9,
       "L0T": 10, "Lpath": 11, "F0": 12, "Lmax": 13}
@@ -108,7 +108,7 @@ def kernel_source_files() -> dict:
 
 
 def wrapper_source_files() -> dict:
-    d = _package_dir("fmu")
+    d = _package_dir("fmu_csrc")
     out = {}
     for n in _WRAPPER_FILES:
         f = d.joinpath(n)

@@ -1,13 +1,17 @@
-"""Model menu: export muscles to a runnable model file, rebuild an existing one.
+"""Model menu: export muscles to a runnable model file or one muscle as an
+FMU, rebuild an existing model file or FMU.
 
-The model files are written by the core (``vm_core.export_models`` and
-``vm_core.rebuild_models``); this module only asks the questions.
+The files are written by the core (``vm_core.export_models``,
+``vm_core.rebuild_models``, ``vm_core.model.fmu``); this module only asks
+the questions.
 """
 from __future__ import annotations
 
 import os
 
 MODEL_FILTER = "Virtual Muscle model (*.json);;All files (*)"
+FMU_FILTER = "FMI 2.0 co-simulation FMU (*.fmu);;All files (*)"
+REBUILD_FILTER = "Model file or FMU (*.json *.fmu);;All files (*)"
 
 
 def _find(*names):
@@ -74,12 +78,58 @@ def export_model(window) -> str | None:
     return path
 
 
-def rebuild_model(window):
-    """Regenerate the muscles of a model file whose names match this database.
-    Returns the core's report (rebuilt and untouched names) or None."""
-    path = window.prompts.open_file("Rebuild existing model", MODEL_FILTER)
+def export_fmu(window) -> str | None:
+    """Export one muscle (the selected one, else asked for) as an FMU.
+    Returns the file written, or None."""
+    from vm_core.model import fmu
+    mdb = window.mdb
+    names = [mdb.muscles[r].name for r in window.selected_rows() if mdb.muscles[r].name]
+    if len(names) != 1:
+        all_names = names or [m.name for m in mdb.muscles if m.name]
+        if not all_names:
+            window.prompts.error("Export as FMU", "No named muscle to export")
+            return None
+        ans = window.prompts.item("Export as FMU", "An FMU holds one muscle. Muscle to export:",
+                                  all_names)
+        if ans is None:
+            return None
+        names = [ans]
+    if not window.confirm_checks([mdb.index(names[0])], what="export"):
+        return None
+    folder = os.path.dirname(mdb.path) if mdb.path else os.getcwd()
+    suggested = os.path.join(folder, fmu.model_identifier(names[0]) + ".fmu")
+    path = window.prompts.save_file("Export as FMU", FMU_FILTER, suggested)
     if not path:
         return None
+    try:
+        res = fmu.export_fmu(mdb, names[0], path, recruitment=mdb.recruitment,
+                             outputs=list(mdb.outputs))
+    except Exception as e:  # the core's ModelError / ValidationError / OSError
+        window.prompts.error("Cannot export the FMU", str(e))
+        return None
+    _fmu_report(window, res)
+    return path
+
+
+def _fmu_report(window, res) -> None:
+    if res.warnings:
+        window.prompts.warning("Exported with warnings", "\n".join(map(str, res.warnings)))
+    if not res.binary:
+        window.prompts.info("FMU without a binary", res.message)
+    window.statusBar().showMessage(
+        f"Exported {res.identifier} to {res.path} (FMI 2.0 co-simulation"
+        + (")" if res.binary else ", sources only)"), 10000)
+
+
+def rebuild_model(window):
+    """Regenerate the muscles of a model file (or the muscle of an FMU) whose
+    names match this database. Returns the core's report (rebuilt and
+    untouched names) or None."""
+    path = window.prompts.open_file("Rebuild existing model", REBUILD_FILTER)
+    if not path:
+        return None
+    if str(path).lower().endswith(".fmu"):
+        return _rebuild_fmu(window, path)
     fn = _core_function(window, "rebuild_models", "rebuild_model_file")
     if fn is None:
         return None
@@ -98,6 +148,23 @@ def rebuild_model(window):
         window.prompts.error("Cannot rebuild the model", str(e))
         return None
     window.prompts.info("Rebuild existing model", _report_text(path, report))
+    return report
+
+
+def _rebuild_fmu(window, path):
+    from vm_core.model import fmu
+    mdb = window.mdb
+    try:
+        name = fmu.fmu_muscle_name(path)
+        if name in mdb and not window.confirm_checks([mdb.index(name)], what="rebuild"):
+            return None
+        report = fmu.rebuild_fmu(path, mdb, recruitment=mdb.recruitment)
+    except Exception as e:
+        window.prompts.error("Cannot rebuild the FMU", str(e))
+        return None
+    window.prompts.info("Rebuild existing model", _report_text(path, report))
+    if report.get("export") is not None:
+        _fmu_report(window, report["export"])
     return report
 
 

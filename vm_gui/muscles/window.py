@@ -232,8 +232,10 @@ class MusclesWindow(FileActions, EditActions, QMainWindow):
         mo.addSeparator()
         self.act_export = self._action(mo, "&Export Model…", self.export_model, "Ctrl+E",
                                        "Write the selected muscles as a runnable model file")
+        self.act_export_fmu = self._action(mo, "Export as &FMU…", self.export_fmu, None,
+                                           "Write one muscle as an FMI 2.0 co-simulation FMU")
         self.act_rebuild = self._action(mo, "Re&build Existing Model…", self.rebuild_model, None,
-                                        "Regenerate the muscles of a model file from the current databases")
+                                        "Regenerate the muscles of a model file or FMU from the current databases")
         self.act_preview = self._action(mo, "&Preview", self.show_preview, "F5",
                                         "Recompute the force-response preview")
 
@@ -435,6 +437,9 @@ class MusclesWindow(FileActions, EditActions, QMainWindow):
 
     def export_model(self):
         return exporting.export_model(self)
+
+    def export_fmu(self):
+        return exporting.export_fmu(self)
 
     def rebuild_model(self):
         return exporting.rebuild_model(self)
