@@ -489,6 +489,16 @@ def test_two_instances_in_one_process_are_independent(fmus, tmp_path):
         alone = _drive(solo, 0.0, 200, L0=0.17)
     finally:
         solo.free()
+    again = Slave(d, "again")     # fmi2Reset gives a fresh run
+    try:
+        again.start(length=0.17)
+        _drive(again, 0.0, 50, L0=0.17)
+        again.f.terminate()
+        again.f.reset()
+        again.start(length=0.17)
+        assert np.array_equal(_drive(again, 0.0, 200, L0=0.17), alone)
+    finally:
+        again.free()
     a, b = Slave(d, "a"), Slave(d, "b")
     try:
         a.start(length=0.17)
@@ -589,3 +599,25 @@ def test_rebuild_regenerates_the_fmu_from_the_current_database(tmp_path):
     rep = F.rebuild_fmu(path, renamed, compiler=None)
     assert rep == {"rebuilt": [], "kept": ["Brachialis"], "export": None}
     assert path.read_bytes() == before
+
+
+@needs_cc
+def test_any_muscle_name_gives_valid_c_and_xml(tmp_path):
+    import copy
+    mdb = copy.deepcopy(sample_db())
+    odd = 'Ä "quoted" \\ name?/*%s*/ <&>'
+    mdb["Brachialis"].name = odd
+    path = tmp_path / "odd.fmu"
+    res = F.export_fmu(mdb, odd, path, compiler=None)
+    assert res.identifier == "vm_" + "___quoted____name____s______"
+    assert validate_fmu(str(path)) == []
+    md = read_model_description(str(path))
+    assert md.modelName == odd and md.coSimulation.modelIdentifier == res.identifier
+    folder = tmp_path / "x"
+    with zipfile.ZipFile(path) as z:
+        z.extractall(folder)
+    cc = F.find_compiler()
+    r = subprocess.run([cc, "-std=c99", "-Wall", "-Wextra", "-Werror", "-fsyntax-only", "-Isources",
+                        "sources/model_data.c"], cwd=folder, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert F.fmu_muscle_name(path) == odd
