@@ -93,6 +93,9 @@ static void mem_free(const fmi2CallbackFunctions *cb, void *p) {
 
 /* Send one message through the importer's logger.  The text goes as the
  * format argument (the standard's convention), with every '%' doubled. */
+#if defined(__GNUC__)
+__attribute__((format(printf, 5, 6)))
+#endif
 static void log_msg(const fmi2CallbackFunctions *cb, const char *name, fmi2Status st,
                     const char *category, const char *fmt, ...) {
     char text[512], esc[1024];
