@@ -36,29 +36,25 @@ def test_guide_links_and_figures_exist():
 
 
 @pytest.mark.skipif(find_compiler() is None, reason="the guide's FMU needs a C compiler")
-def test_guide_snippets_run(tmp_path):
+def test_guide_snippets_run(tmp_path, monkeypatch):
     pytest.importorskip("fmpy")
     shutil.copytree(ROOT / "resources", tmp_path / "resources")
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     namespace: dict = {}
     ran = {"sh": 0, "python": 0}
-    cwd = os.getcwd()
-    os.chdir(tmp_path)
-    try:
-        for lang, code, skipped in guide_blocks():
-            if skipped or lang not in ran:
-                continue
-            if lang == "sh":
-                for line in code.strip().splitlines():
-                    words = shlex.split(line, comments=True)
-                    assert words and words[0] == "virtual-muscle", f"unmarked shell line: {line}"
-                    r = subprocess.run([sys.executable, "-m", "vm_core.cli"] + words[1:], env=env,
-                                       capture_output=True, text=True, timeout=300)
-                    assert r.returncode == 0, f"{line}\n{r.stderr}"
-            else:
-                exec(compile(code, f"{GUIDE.name} python block", "exec"), namespace)
-            ran[lang] += 1
-    finally:
-        os.chdir(cwd)
+    monkeypatch.chdir(tmp_path)
+    for lang, code, skipped in guide_blocks():
+        if skipped or lang not in ran:
+            continue
+        if lang == "sh":
+            for line in code.strip().splitlines():
+                words = shlex.split(line, comments=True)
+                assert words and words[0] == "virtual-muscle", f"unmarked shell line: {line}"
+                r = subprocess.run([sys.executable, "-m", "vm_core.cli"] + words[1:], env=env,
+                                   capture_output=True, text=True, timeout=300)
+                assert r.returncode == 0, f"{line}\n{r.stderr}"
+        else:
+            exec(compile(code, f"{GUIDE.name} python block", "exec"), namespace)
+        ran[lang] += 1
     assert ran["sh"] >= 4 and ran["python"] >= 3, ran
     assert (tmp_path / "Brachialis.fmu").is_file() and (tmp_path / "tetanus.png").is_file()
