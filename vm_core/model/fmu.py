@@ -348,7 +348,7 @@ def compile_command(ident: str, source_files, compiler: str = "cc", tag: str | N
     out = f"binaries/{tag}/{ident}{_shared_suffix(tag)}"
     shared = ["-dynamiclib"] if tag.startswith("darwin") else ["-shared", "-fPIC"]
     return ([compiler] + shared + ["-O2", "-std=c99", "-fvisibility=hidden", "-Isources", "-o", out]
-            + [f"sources/{n}" for n in source_files if n.endswith(".c")] + ["-lm"])
+            + [f"sources/{n}" for n in source_files if n.endswith(".c")] + ["-lm", "-lpthread"])
 
 
 def _command_text(cmd) -> str:
