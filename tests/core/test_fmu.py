@@ -621,3 +621,18 @@ def test_any_muscle_name_gives_valid_c_and_xml(tmp_path):
                         "sources/model_data.c"], cwd=folder, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert F.fmu_muscle_name(path) == odd
+
+
+def test_export_models_and_rebuild_models_take_an_fmu_path(tmp_path, monkeypatch):
+    from vm_core.model import ModelError, export_models, rebuild_models
+    monkeypatch.setenv("PATH", str(tmp_path))
+    monkeypatch.setenv("CC", str(tmp_path / "no-cc"))
+    mdb = sample_db()
+    path = tmp_path / "b.fmu"
+    notes = export_models(mdb, ["Brachialis"], path)
+    assert zipfile.is_zipfile(path) and F.fmu_muscle_name(path) == "Brachialis"
+    assert any("source FMU" in n and "-lm" in n for n in notes)
+    assert rebuild_models(path, mdb)["rebuilt"] == ["Brachialis"]
+    with pytest.raises(ModelError, match="one muscle"):
+        export_models(mdb, ["Brachialis", "Soleus-like"], tmp_path / "two.fmu")
+    assert not (tmp_path / "two.fmu").exists()
