@@ -69,3 +69,16 @@ def test_rebuild_existing_model_accepts_an_fmu(qtbot, tmp_path, no_compiler):
     with zipfile.ZipFile(path) as z:
         assert "280.0" in z.read("sources/model_data.c").decode()
     assert fmpy.read_model_description(str(path)).guid != old.guid
+
+
+def test_rebuild_refuses_a_foreign_fmu_with_a_message(qtbot, tmp_path):
+    w = make_window(qtbot)
+    bad = tmp_path / "other.fmu"
+    with zipfile.ZipFile(bad, "w") as z:
+        z.writestr("modelDescription.xml", "<fmiModelDescription/>")
+    before = bad.read_bytes()
+    w.prompts.add(str(bad))
+    w.act_rebuild.trigger()
+    kind, title, text = w.prompts.messages[-1]
+    assert kind == "error" and str(bad) in text and "not an FMU written by Virtual Muscle" in text
+    assert bad.read_bytes() == before

@@ -101,14 +101,29 @@ def export_fmu(window) -> str | None:
     path = window.prompts.save_file("Export as FMU", FMU_FILTER, suggested)
     if not path:
         return None
-    try:
-        res = fmu.export_fmu(mdb, names[0], path, recruitment=mdb.recruitment,
-                             outputs=list(mdb.outputs))
-    except Exception as e:  # the core's ModelError / ValidationError / OSError
-        window.prompts.error("Cannot export the FMU", str(e))
+    res = _with_wait_cursor(window, f"Compiling the FMU of {names[0]}…", fmu.export_fmu, mdb,
+                            names[0], path, recruitment=mdb.recruitment, outputs=list(mdb.outputs))
+    if isinstance(res, Exception):  # the core's ModelError / ValidationError / OSError
+        window.prompts.error("Cannot export the FMU", str(res))
         return None
     _fmu_report(window, res)
     return path
+
+
+def _with_wait_cursor(window, message, fn, *args, **kw):
+    """fn(*args, **kw) under a wait cursor (an FMU export compiles C for a
+    few seconds); returns its result or the exception it raised."""
+    from PySide6.QtCore import Qt
+    from PySide6.QtWidgets import QApplication
+    window.statusBar().showMessage(message)
+    QApplication.setOverrideCursor(Qt.WaitCursor)
+    QApplication.processEvents()
+    try:
+        return fn(*args, **kw)
+    except Exception as e:
+        return e
+    finally:
+        QApplication.restoreOverrideCursor()
 
 
 def _fmu_report(window, res) -> None:
@@ -158,9 +173,13 @@ def _rebuild_fmu(window, path):
         name = fmu.fmu_muscle_name(path)
         if name in mdb and not window.confirm_checks([mdb.index(name)], what="rebuild"):
             return None
-        report = fmu.rebuild_fmu(path, mdb, recruitment=mdb.recruitment)
     except Exception as e:
         window.prompts.error("Cannot rebuild the FMU", str(e))
+        return None
+    report = _with_wait_cursor(window, f"Rebuilding {path}…", fmu.rebuild_fmu, path, mdb,
+                               recruitment=mdb.recruitment)
+    if isinstance(report, Exception):
+        window.prompts.error("Cannot rebuild the FMU", str(report))
         return None
     window.prompts.info("Rebuild existing model", _report_text(path, report))
     if report.get("export") is not None:
