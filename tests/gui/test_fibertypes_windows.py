@@ -173,7 +173,7 @@ def test_open_recent(window, tmp_path):
     p = tmp_path / "recent.json"
     FELINE.save(p)
     w.recent.add(str(p))
-    w._fill_recent()
+    w.fill_recent()
     acts = [a for a in w.recent_menu.actions() if a.objectName() == "action_recent_file"]
     assert acts[0].text() == str(p)
     acts[0].trigger()
@@ -274,12 +274,16 @@ def test_menu_walk_triggers_every_action(qtbot, make_window, tmp_path, reference
         assert before != after or status(w), f"{text} did nothing visible"
         triggered.append(text)
     assert len(triggered) >= 24
+    # Close closes the database (an untitled one remains, as in vm-muscles); Quit closes the window
+    close, quit_ = sorted(last, key=lambda a: a.objectName())
+    w.edit_fiber_field(0, "fmax", 3.0)
     w.undo_stack.setClean()
-    for a in last:
-        w.show()
-        a.trigger()
-        QApplication.processEvents()
-        assert not w.isVisible(), a.text()
+    close.trigger()
+    QApplication.processEvents()
+    assert w.isVisible() and w.db.path is None and w.undo_stack.count() == 0
+    quit_.trigger()
+    QApplication.processEvents()
+    assert not w.isVisible()
 
 
 # ---------------------------------------------------------------- --screenshot

@@ -312,7 +312,7 @@ def test_unsaved_changes_prompt_on_new_and_close(qtbot, tmp_path, win):
 def test_open_recent(reference_dir, win):
     f = str(reference_dir / "sample_muscles_original_layout.mat")
     win.recent.add(f)
-    win._fill_recent()
+    win.fill_recent()
     acts = [a for a in win.recent_menu.actions() if a.text() == f]
     acts[0].trigger()
     assert win.mdb.path == f
@@ -383,7 +383,7 @@ def test_distribution_edit_unit_count(qtbot, win):
 def test_open_recent_missing_file_is_forgotten(tmp_path, win):
     gone = str(tmp_path / "gone.json")
     win.recent.add(gone)
-    win._fill_recent()
+    win.fill_recent()
     [a for a in win.recent_menu.actions() if a.text() == gone][0].trigger()
     assert gone not in win.recent.paths()
     assert win.prompts.messages[-1][0] == "warning"

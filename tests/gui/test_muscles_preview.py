@@ -131,7 +131,7 @@ def test_menu_walk_triggers_every_action(qtbot):
             w.select_rows([0])
             a.trigger()
             count += 1
-            for d in list(w._dialogs):
+            for d in list(w.secondary_windows):
                 opened.add(type(d).__name__)
                 d.close()
     assert count >= 30

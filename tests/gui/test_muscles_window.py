@@ -162,7 +162,7 @@ def test_help_texts(win):
 
 def test_fiber_type_parameters_window(qtbot, win):
     win.act_params.trigger()
-    (d,) = [x for x in win._dialogs if type(x).__name__ == "FiberTypeParamsDialog"]
+    (d,) = [x for x in win.secondary_windows if type(x).__name__ == "FiberTypeParamsDialog"]
     assert "31.8" in d.values["specific_tension"].text() and "27.8" in d.values["cT"].text()
     assert "shipped" in d.source.text()
     qtbot.mouseClick(d.button, Qt.LeftButton)

@@ -6,7 +6,6 @@ their edits share its undo stack and refresh every view.
 from __future__ import annotations
 
 from PySide6.QtCore import Qt
-from PySide6.QtGui import QKeySequence, QShortcut
 from PySide6.QtWidgets import (QAbstractItemView, QComboBox, QDialog, QHBoxLayout, QHeaderView,
                                QLabel, QPushButton, QTableView, QTextBrowser, QVBoxLayout)
 
@@ -39,15 +38,39 @@ def _table(model, name: str) -> QTableView:
     return t
 
 
-class CoefficientsWindow(QDialog):
+class SecondaryWindow(QDialog):
+    """A non-modal window of the main window: it shares every shortcut of the
+    main window's menus (Ctrl+Z, Ctrl+S, ...) and follows its document.
+    Escape outside an editor does not close it (an editor's Escape cancels
+    the edit, as everywhere)."""
+
+    def __init__(self, main):
+        super().__init__(main)
+        self.main = main
+        self.setModal(False)
+        main.share_actions(self)
+        main.document.subscribe(self._document_changed)
+
+    def _document_changed(self, _changes) -> None:
+        self.show_labels()
+
+    def show_labels(self) -> None:
+        """Titles and other labels (the tables follow the document themselves)."""
+
+    def keyPressEvent(self, event) -> None:
+        if event.key() == Qt.Key_Escape:
+            event.accept()
+            return
+        super().keyPressEvent(event)
+
+
+class CoefficientsWindow(SecondaryWindow):
     """The original's fiber specifics window: every coefficient of one fiber
     type, grouped by curve, with previous / next fiber and back to main."""
 
     def __init__(self, main):
         super().__init__(main)
-        self.main = main
         self.setObjectName("coefficients_window")
-        self.setModal(False)
         self.model = CoefficientModel(main, self)
         self.fiber_combo = QComboBox()
         self.fiber_combo.setObjectName("coefficients_fiber")
@@ -65,7 +88,6 @@ class CoefficientsWindow(QDialog):
         self.next_button.clicked.connect(lambda: self.show_fiber(self.model.fiber_index + 1))
         self.back_button.clicked.connect(self.back_to_main)
         self.help_button.clicked.connect(lambda: main.show_help("coefficients"))
-        QShortcut(QKeySequence.HelpContents, self, lambda: main.show_help("coefficients"))
 
         self.model_check = QLabel()
         self.model_check.setObjectName("model_check")
@@ -113,6 +135,10 @@ class CoefficientsWindow(QDialog):
             self.refresh()
 
     def refresh(self) -> None:
+        self.model.refresh()
+        self.show_labels()
+
+    def show_labels(self) -> None:
         fts = self.main.db.fiber_types
         ft = self.model.fiber()
         self.fiber_combo.blockSignals(True)
@@ -122,7 +148,6 @@ class CoefficientsWindow(QDialog):
         self.fiber_combo.blockSignals(False)
         self.prev_button.setEnabled(self.model.fiber_index > 0)
         self.next_button.setEnabled(self.model.fiber_index < len(fts) - 1)
-        self.model.refresh()
         self.model_check.setText(model_check_text(ft))
         name = ft.name if ft is not None and ft.name else "(no fiber type)"
         self.setWindowTitle(f"Coefficients of {name} \u2014 {self.main.display_name()}")
@@ -133,22 +158,19 @@ class CoefficientsWindow(QDialog):
         self.main.activateWindow()
 
 
-class GeneralParametersWindow(QDialog):
+class GeneralParametersWindow(SecondaryWindow):
     """Specific tension, viscosity, PE1, PE2 and tendon coefficients of the
     database, with units and the original's defaults."""
 
     def __init__(self, main):
         super().__init__(main)
-        self.main = main
         self.setObjectName("general_window")
-        self.setModal(False)
         self.model = GeneralModel(main, self)
         self.table = _table(self.model, "general_table")
         self.table.horizontalHeader().setSectionResizeMode(0, QHeaderView.ResizeToContents)
         self.help_button = QPushButton("Help")
         self.help_button.setObjectName("general_help")
         self.help_button.clicked.connect(lambda: main.show_help("general"))
-        QShortcut(QKeySequence.HelpContents, self, lambda: main.show_help("general"))
         self.back_button = QPushButton("Back to Main Window")
         self.back_button.setObjectName("general_back")
         self.back_button.clicked.connect(self.hide)
@@ -168,6 +190,9 @@ class GeneralParametersWindow(QDialog):
 
     def refresh(self) -> None:
         self.model.refresh()
+        self.show_labels()
+
+    def show_labels(self) -> None:
         self.setWindowTitle(f"General parameters \u2014 {self.main.display_name()}")
 
 

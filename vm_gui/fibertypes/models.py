@@ -57,6 +57,24 @@ class _MarkingModel(QAbstractTableModel):
         self.controller = controller
         self.refused: dict[tuple[int, int], str] = {}
         self._busy = False
+        controller.document.subscribe(self.document_changed)
+
+    def document_changed(self, changes) -> None:
+        """The document changed: undo / redo drop refusal marks (the value
+        they refused is no longer the question), then show it again."""
+        if self.controller.document.cause in ("undo", "redo", "replace") and self.refused:
+            self.refused.clear()
+        if any(c.kind in ("added", "removed", "moved", "reset") for c in changes):
+            self.beginResetModel()
+            self.refused.clear()
+            self._shape = (self.rowCount(), self.columnCount())
+            self.endResetModel()
+        else:
+            self.changed(changes)
+
+    def changed(self, changes) -> None:
+        """Fields changed (no object added, removed or moved)."""
+        self.refresh()
 
     def mark(self, row: int, col: int, message: str) -> None:
         self.refused[(row, col)] = message
@@ -122,6 +140,13 @@ class FiberTypeTableModel(_MarkingModel):
     @property
     def db(self):
         return self.controller.db
+
+    def changed(self, changes) -> None:
+        last = self.rowCount() - 1
+        for c in changes:
+            if c.kind == "changed" and c.collection == "fiber_types" and c.index is not None:
+                self.dataChanged.emit(self.index(0, c.index), self.index(last, c.index))
+                self.headerDataChanged.emit(Qt.Horizontal, c.index, c.index)
 
     def rowCount(self, parent=QModelIndex()):
         return 0 if parent.isValid() else len(self.FIELDS)
@@ -224,24 +249,44 @@ class CoefficientModel(_ParameterTableModel):
     def __init__(self, controller, parent=None):
         super().__init__(controller, parent)
         self.rows = [(g, a) for g, attrs in COEFFICIENT_GROUPS for a in attrs]
-        self.fiber_index = 0
+        fts = self.db.fiber_types
+        #: the fiber type shown: followed by identity when columns move or go
+        self.fiber_obj = fts[0] if fts else None
+        self._last_index = 0
         self._shape = (self.rowCount(), self.columnCount())
 
     @property
     def db(self):
         return self.controller.db
 
+    @property
+    def fiber_index(self) -> int:
+        self.fiber()
+        return self._last_index
+
     def fiber(self):
         fts = self.db.fiber_types
         if not fts:
+            self.fiber_obj = None
             return None
-        self.fiber_index = max(0, min(self.fiber_index, len(fts) - 1))
-        return fts[self.fiber_index]
+        i = self.controller.document.index_of(self.fiber_obj) if self.fiber_obj is not None else None
+        if i is None:   # deleted (or a new database): its neighbour
+            i = max(0, min(self._last_index, len(fts) - 1))
+            self.fiber_obj = fts[i]
+        self._last_index = i
+        return self.fiber_obj
 
     def set_fiber(self, i: int) -> None:
-        self.fiber_index = i
+        fts = self.db.fiber_types
+        self.fiber_obj = fts[i] if 0 <= i < len(fts) else None
+        self._last_index = max(0, i)
         self.refused.clear()
         self.refresh()
+
+    def document_changed(self, changes) -> None:
+        if any(c.kind == "reset" for c in changes):
+            self.fiber_obj, self._last_index = None, 0
+        super().document_changed(changes)
 
     def rowCount(self, parent=QModelIndex()):
         return 0 if parent.isValid() else len(self.rows)

@@ -9,18 +9,16 @@ from __future__ import annotations
 import os
 
 from PySide6.QtCore import Qt, Signal
-from PySide6.QtGui import QAction, QKeySequence, QUndoStack
-from PySide6.QtWidgets import (QAbstractItemView, QHBoxLayout, QLabel, QLineEdit, QMainWindow,
-                               QPlainTextEdit, QSplitter, QStyledItemDelegate, QTableView,
-                               QVBoxLayout, QWidget)
+from PySide6.QtGui import QKeySequence
+from PySide6.QtWidgets import (QAbstractItemView, QHBoxLayout, QLabel, QLineEdit, QPlainTextEdit,
+                               QSplitter, QStyledItemDelegate, QTableView, QVBoxLayout, QWidget)
 
 from vm_core import commands as C
 from vm_core import shipped
 from vm_core.errors import ValidationError
 from vm_core.fibertypes import FiberTypeDatabase, check_entry, check_general_entry
+from vm_gui.common.docwindow import DocumentWindow
 from vm_gui.common.prompts import PromptService
-from vm_gui.common.recent import RecentFiles
-from vm_gui.common.undo import push
 
 from . import helptexts
 from .clipboard import Clipboard, ClipboardActions
@@ -70,7 +68,7 @@ class CommentsDelegate(QStyledItemDelegate):
             super().updateEditorGeometry(editor, option, index)
 
 
-class FiberTypesWindow(FileActions, ClipboardActions, QMainWindow):
+class FiberTypesWindow(FileActions, ClipboardActions, DocumentWindow):
     """Main window of ``vm-fibertypes``.
 
     Parameters
@@ -81,29 +79,28 @@ class FiberTypesWindow(FileActions, ClipboardActions, QMainWindow):
         Answers every question (tests pass :class:`ScriptedPrompts`).
     """
 
+    APP_NAME = RECENT_NAME
+    TITLE = APP_TITLE
+    UNTITLED = "Untitled"
+    KIND = "fiber-type database"
+    SAVE_SUGGESTION = "fiber_types.json"
+
     #: emitted after every change of the database (edit, undo, redo, open)
     databaseChanged = Signal()
 
     def __init__(self, db: FiberTypeDatabase | None = None, prompts: PromptService | None = None,
                  parent=None):
-        super().__init__(parent)
-        self.db = db if db is not None else shipped.open_untitled(shipped.FELINE)
-        self.prompts = prompts if prompts is not None else PromptService(self)
-        if getattr(self.prompts, "parent", None) is None:
-            self.prompts.parent = self
-        self.recent = RecentFiles(RECENT_NAME)
+        super().__init__(db if db is not None else shipped.open_untitled(shipped.FELINE), prompts, parent)
         self.clipboard: Clipboard | None = None
         self.coefficients_window = None
         self.general_window = None
         self.help_windows = {}
-        self.undo_stack = QUndoStack(self)
-        self.undo_stack.cleanChanged.connect(self._clean_changed)
-        self.undo_stack.indexChanged.connect(self._stack_moved)
         self._build_central()
-        self._build_menus()
+        self.build_menus()
         self.statusBar().showMessage("Ready")
         self.resize(1400, 900)
-        self.refresh()
+        self.update_title()
+        self.show_database()
 
     # ------------------------------------------------------------------ layout
     def _build_central(self):
@@ -175,48 +172,26 @@ class FiberTypesWindow(FileActions, ClipboardActions, QMainWindow):
         self.setCentralWidget(central)
 
     def _action(self, menu, text, slot, shortcut=None, tip="", name=None):
-        a = QAction(text, self)
-        if isinstance(shortcut, QKeySequence.StandardKey):
-            a.setShortcuts(QKeySequence.keyBindings(shortcut))   # every platform binding
-        elif shortcut is not None:
-            a.setShortcut(QKeySequence(shortcut))
-        if tip:
-            a.setStatusTip(tip)
-            a.setToolTip(tip)
-        a.setObjectName(name or "action_" + text.lower().replace(" ", "_").replace(".", "").replace("&", ""))
-        a.triggered.connect(lambda checked=False: slot())
-        menu.addAction(a)
-        return a
+        return self.make_action(menu, text, slot, shortcut, tip, name)
 
-    def _build_menus(self):
-        mb = self.menuBar()
-        f = mb.addMenu("&File")
-        self._action(f, "&New", self.new_database, QKeySequence.New, "Start a new fiber-type database")
-        self._action(f, "&Open...", self.open_database, QKeySequence.Open,
-                     "Open a fiber-type database (.json or original .mat)")
-        self.recent_menu = f.addMenu("Open &Recent")
-        self.recent_menu.setObjectName("menu_recent")
-        self.recent_menu.aboutToShow.connect(self._fill_recent)
-        self._fill_recent()
-        f.addSeparator()
-        self._action(f, "&Save", self.save, QKeySequence.Save, "Save the database")
-        self._action(f, "Save &As...", self.save_as, QKeySequence.SaveAs,
-                     "Save the database under a new name, as .json or original .mat")
+    def build_menus(self):
+        """The menu bar: one method per menu, so that other branches' entries merge."""
+        self.build_fibertypes_file_menu()
+        self.build_edit_menu()
+        self.build_fibers_menu()
+        self.build_help_menu()
+
+    def build_fibertypes_file_menu(self):
+        f = self.build_file_menu()
         self._action(f, "&Export Curves...", self.export_curves, "Ctrl+Shift+E",
                      "Save the curves as PNG, SVG or CSV")
-        f.addSeparator()
-        self._action(f, "&Close", self.close, QKeySequence.Close, "Close this window")
-        self._action(f, "&Quit", self.quit, "Ctrl+Q", "Quit the fiber-type editor")
+        self.finish_file_menu(f)
+        return f
 
-        e = mb.addMenu("&Edit")
-        self.undo_action = self.undo_stack.createUndoAction(self, "&Undo")
-        self.undo_action.setShortcuts(QKeySequence.keyBindings(QKeySequence.Undo))
-        self.undo_action.setObjectName("action_undo")
-        self.redo_action = self.undo_stack.createRedoAction(self, "&Redo")
-        self.redo_action.setShortcuts(QKeySequence.keyBindings(QKeySequence.Redo))
-        self.redo_action.setObjectName("action_redo")
-        e.addAction(self.undo_action)
-        e.addAction(self.redo_action)
+    def build_edit_menu(self):
+        e = self.menuBar().addMenu("&Edit")
+        self.build_undo_actions(e)
+        self.undo_action, self.redo_action = self.act_undo, self.act_redo
         e.addSeparator()
         self._action(e, "&Copy...", self.copy_fiber_type, QKeySequence.Copy,
                      "Copy a fiber type (with all its coefficients) to the clipboard")
@@ -235,16 +210,20 @@ class FiberTypesWindow(FileActions, ClipboardActions, QMainWindow):
                      "Move the current fiber type one column to the left")
         self._action(e, "Move Fiber Type &Right", lambda: self.move_fiber_type(+1), "Ctrl+Shift+Right",
                      "Move the current fiber type one column to the right")
+        return e
 
-        fb = mb.addMenu("F&ibers")
+    def build_fibers_menu(self):
+        fb = self.menuBar().addMenu("F&ibers")
         self._action(fb, "Edit &Coefficients...", self.edit_coefficients, "Ctrl+E",
                      "Edit every coefficient of the current fiber type")
         self._action(fb, "&General Parameters...", self.edit_general_parameters, "Ctrl+G",
                      "Specific tension, viscosity, passive and tendon coefficients")
+        return fb
 
-        h = mb.addMenu("&Help")
-        self._action(h, "&Help on This Window", lambda: self.show_help("main"), QKeySequence.HelpContents,
-                     "Definitions of the properties of the main window")
+    def build_help_menu(self):
+        h = self.menuBar().addMenu("&Help")
+        self._action(h, "&Help on This Window", self.help_on_this_window, QKeySequence.HelpContents,
+                     "Definitions of the properties of the window you are in", name="action_help_on_this_window")
         self._action(h, "Help on &Coefficients", lambda: self.show_help("coefficients"), None,
                      "Definitions of the fiber coefficients", name="action_help_coefficients")
         self._action(h, "Help on &General Parameters", lambda: self.show_help("general"), None,
@@ -252,25 +231,27 @@ class FiberTypesWindow(FileActions, ClipboardActions, QMainWindow):
         self._action(h, "Model &Equations", lambda: self.show_help("equations"), "Shift+F1",
                      "The model's equations", name="action_equations")
         self._action(h, "&About", self.about, None, "About this program", name="action_about")
+        return h
 
     # ------------------------------------------------------------------ state
-    def display_name(self) -> str:
-        return os.path.basename(self.db.path) if self.db.path else "Untitled"
-
-    def refresh(self) -> None:
-        """Show the database again everywhere (after any change)."""
-        self.setWindowTitle(f"{self.display_name()}[*] \u2014 {APP_TITLE}")
-        self.setWindowModified(not self.undo_stack.isClean())
+    def show_database(self) -> None:
+        """Show the window's own labels again (the views follow the document)."""
+        self.update_title()
         self.file_label.setText(self.db.path or "untitled (Save asks where)")
-        self.model.refresh()
         if not self.sarcomere_edit.hasFocus() or not self._sarcomere_busy:
             self.sarcomere_edit.setText(fmt(self.db.general.sarcomere_length))
         self.clipboard_label.setText("Clipboard contains: " + (self.clipboard.source if self.clipboard
                                                                 else "nothing"))
-        for w in (self.coefficients_window, self.general_window):
-            if w is not None:
-                w.refresh()
         self.update_curves()
+
+    def refresh(self) -> None:
+        """Show everything again (the clipboard changed)."""
+        self.show_database()
+
+    def _document_changed(self, changes) -> None:
+        if any(c.kind == "reset" for c in changes):
+            self.table.clearSelection()
+        self.show_database()
         self.databaseChanged.emit()
 
     def selected_columns(self) -> list[int]:
@@ -291,40 +272,7 @@ class FiberTypesWindow(FileActions, ClipboardActions, QMainWindow):
         """Used by --screenshot: everything is drawn synchronously already."""
         self.update_curves()
 
-    def set_database(self, db: FiberTypeDatabase) -> None:
-        self.db = db
-        self.undo_stack.clear()
-        self.undo_stack.setClean()
-        self.model.clear_marks()
-        self.table.clearSelection()
-        if self.coefficients_window is not None:
-            self.coefficients_window.model.set_fiber(0)
-        self.refresh()
-
-    def _clean_changed(self, clean: bool) -> None:
-        self.setWindowModified(not clean)
-
-    def _stack_moved(self, _index) -> None:
-        self.setWindowModified(not self.undo_stack.isClean())
-
     # ------------------------------------------------------------------ edits
-    def _after_command(self, command) -> None:
-        self.refresh()
-
-    def run(self, command) -> str | None:
-        """Apply a core command through the undo stack; show a refusal."""
-        message = push(self.undo_stack, command, after=self._after_command)
-        if message:
-            self.statusBar().showMessage("Refused: " + message, 10000)
-        else:
-            note = f" ({command.message})" if command.message else ""
-            self.statusBar().showMessage(command.label + note, 6000)
-        return message
-
-    def refuse(self, message: str) -> str:
-        self.statusBar().showMessage("Refused: " + message, 10000)
-        return message
-
     def edit_fiber_field(self, col: int, attr: str, value) -> str | None:
         """One edit of a fiber-type field, with the original's questions for
         V0.5 and f0.5; returns None, or the refusal message."""
@@ -451,6 +399,14 @@ class FiberTypesWindow(FileActions, ClipboardActions, QMainWindow):
         self.general_window.show()
         self.general_window.raise_()
         self.statusBar().showMessage("Editing the general parameters", 6000)
+
+    def help_on_this_window(self) -> None:
+        """F1: the help page of the window the user is in."""
+        from PySide6.QtWidgets import QApplication
+        active = QApplication.activeWindow()
+        topic = ("coefficients" if active is not None and active is self.coefficients_window else
+                 "general" if active is not None and active is self.general_window else "main")
+        self.show_help(topic)
 
     def show_help(self, topic: str) -> None:
         from vm_gui.common.help_equations import equations_html

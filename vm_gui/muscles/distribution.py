@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pyqtgraph as pg
 from PySide6.QtCore import QAbstractTableModel, QModelIndex, Qt
-from PySide6.QtGui import QBrush, QColor, QKeySequence, QShortcut
+from PySide6.QtGui import QBrush, QColor
 from PySide6.QtWidgets import (QAbstractItemView, QDialog, QHBoxLayout, QLabel, QPushButton, QSplitter,
                                QTableView, QVBoxLayout)
 
@@ -41,8 +41,17 @@ class _Base(QAbstractTableModel):
         return self.dialog.fiber_types()
 
     def reset(self):
-        self.beginResetModel()
-        self.endResetModel()
+        """Show the muscle again: a reset only when the shape changed (a reset
+        during a commit would close the editor being committed)."""
+        shape = (self.rowCount(), self.columnCount())
+        if shape != getattr(self, "_shape", None):
+            self.beginResetModel()
+            self._shape = shape
+            self.endResetModel()
+        elif shape[0] and shape[1]:
+            self.dataChanged.emit(self.index(0, 0), self.index(shape[0] - 1, shape[1] - 1))
+            self.headerDataChanged.emit(Qt.Horizontal, 0, shape[1] - 1)
+            self.headerDataChanged.emit(Qt.Vertical, 0, shape[0] - 1)
 
 
 class TotalsModel(_Base):
@@ -91,6 +100,8 @@ class TotalsModel(_Base):
         key = TOTAL_COLUMNS[index.column()][0]
         a = self.muscle.allocation(ft)
         d = self.dialog
+        if str(value).strip() == self.data(index):
+            return False
         if key == "fraction":
             cmd = C.SetAllocation(d.mdb, d.row, ft, str(value), None)
         else:
@@ -154,13 +165,16 @@ class UnitsModel(_Base):
 
 
 class ManualDistributionDialog(QDialog):
-    """Edit the unit PCSAs of muscle *row* of ``window.mdb``."""
+    """Edit the unit PCSAs of one muscle of ``window.mdb`` (given by its row
+    when opened; then followed as that muscle, wherever it moves; the window
+    closes when the muscle is deleted)."""
 
     def __init__(self, window, row: int):
         super().__init__(window)
         self.window = window
-        self.row = row
+        self.muscle_obj = window.mdb.muscles[row]
         self.setModal(False)
+        self.setAttribute(Qt.WA_DeleteOnClose, True)
         self.resize(900, 620)
         lay = QVBoxLayout(self)
         self.heading = QLabel()
@@ -200,9 +214,9 @@ class ManualDistributionDialog(QDialog):
         lay.addWidget(self.note)
         buttons = QHBoxLayout()
         self.undo_button = QPushButton("Undo")
-        self.undo_button.clicked.connect(window.undo_stack.undo)
+        self.undo_button.clicked.connect(window.act_undo.trigger)
         self.redo_button = QPushButton("Redo")
-        self.redo_button.clicked.connect(window.undo_stack.redo)
+        self.redo_button.clicked.connect(window.act_redo.trigger)
         close = QPushButton("Close")
         close.clicked.connect(self.close)
         buttons.addWidget(self.undo_button)
@@ -210,43 +224,78 @@ class ManualDistributionDialog(QDialog):
         buttons.addStretch(1)
         buttons.addWidget(close)
         lay.addLayout(buttons)
-        QShortcut(QKeySequence.Undo, self, window.undo_stack.undo)
-        QShortcut(QKeySequence.Redo, self, window.undo_stack.redo)
+        window.share_actions(self)
+        window.document.subscribe(self._document_changed)
+        window.undo_stack.indexChanged.connect(self._stack_moved)
         self.refresh()
+        self._stack_moved()
 
     @property
     def mdb(self):
         return self.window.mdb
 
     @property
+    def row(self) -> int | None:
+        """The muscle's row now (None when it was deleted)."""
+        return self.window.document.index_of(self.muscle_obj)
+
+    @property
     def muscle(self):
-        return self.mdb.muscles[self.row]
+        return self.muscle_obj
+
+    def _document_changed(self, changes):
+        if self.row is None:     # deleted, or another database opened
+            self.close()
+            return
+        if any(c.obj is self.muscle_obj or c.kind in ("database", "reset") or c.collection == "fiber_types"
+               for c in changes):
+            self.refresh()
+        else:
+            self.setWindowTitle(self._title())
+
+    def _stack_moved(self, *_):
+        s = self.window.undo_stack
+        for b, can, text, verb in ((self.undo_button, s.canUndo(), s.undoText(), "Undo"),
+                                   (self.redo_button, s.canRedo(), s.redoText(), "Redo")):
+            b.setEnabled(can)
+            b.setToolTip(f"{verb} {text}" if can else f"Nothing to {verb.lower()}")
+
+    def _title(self) -> str:
+        m = self.muscle_obj
+        return f"Unit PCSAs of {m.name or '(unnamed)'} (row {(self.row or 0) + 1}) — Virtual Muscle Muscles"
+
+    def closeEvent(self, event):
+        self.window.document.unsubscribe(self._document_changed)
+        self.window.forget_window(self)
+        try:
+            self.window.undo_stack.indexChanged.disconnect(self._stack_moved)
+        except (RuntimeError, TypeError):
+            pass
+        super().closeEvent(event)
 
     def fiber_types(self) -> list[str]:
         return self.mdb.columns()
 
     def apply(self, cmd, model, cell) -> bool:
-        ok = self.window.run(cmd)
-        if not ok:
-            model.invalid[cell] = self.window.statusBar().currentMessage()
-            self.note.setText("Refused: " + model.invalid[cell])
+        err = self.window.run(cmd)
+        if err is not None:
+            model.invalid[cell] = err
+            self.note.setText("Refused: " + err)
             model.layoutChanged.emit()
             return False
         model.invalid.pop(cell, None)
         return True
 
     def refresh(self):
-        if self.row >= len(self.mdb.muscles):
+        if self.row is None:
             self.close()
             return
         m = self.muscle
-        self.setWindowTitle(f"Unit PCSAs of {m.name or '(unnamed)'} — Virtual Muscle Muscles")
+        self.setWindowTitle(self._title())
         self.heading.setText(f"<b>{m.name or '(unnamed muscle)'}</b>: motor units by fiber type "
                              "(fractions of the whole muscle's PCSA)")
         self.totals.reset()
         self.units.reset()
-        self.undo_button.setEnabled(self.window.undo_stack.canUndo())
-        self.redo_button.setEnabled(self.window.undo_stack.canRedo())
         self._draw()
 
     def bars(self):

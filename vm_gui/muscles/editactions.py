@@ -50,15 +50,16 @@ class EditActions:
         r = self.current_row()
         at = None if r is None else r + 1
         cmd = C.PasteMuscles(self.mdb, self.clipboard, at)
-        if not self.run(cmd):
-            self.prompts.error("Cannot paste", self.statusBar().currentMessage())
+        err = self.run(cmd)
+        if err is not None:
+            self.prompts.error("Cannot paste", err)
             return
         self.select_rows(cmd.new_indices)
 
     def add_muscle(self):
         r = self.current_row()
         cmd = C.AddMuscle(self.mdb, None, None if r is None else r + 1)
-        if self.run(cmd):
+        if self.run(cmd) is None:
             self.table.setCurrentIndex(self.model.index(cmd.new_index, 0))
 
     def delete_muscles(self):
@@ -71,7 +72,7 @@ class EditActions:
         if r is None or not 0 <= r + step < len(self.mdb.muscles):
             return False
         col = max(self.table.currentIndex().column(), 0)
-        if self.run(C.MoveMuscle(self.mdb, r, r + step)):
+        if self.run(C.MoveMuscle(self.mdb, r, r + step)) is None:
             self.table.setCurrentIndex(self.model.index(r + step, col))
             return True
         return False
@@ -81,7 +82,7 @@ class EditActions:
                                  self.mdb.comments)
         if text is None or text == self.mdb.comments:
             return False
-        return self.run(C.SetDatabaseComment(self.mdb, text))
+        return self.run(C.SetDatabaseComment(self.mdb, text)) is None
 
     # ---------------------------------------------------------- muscles
     def import_muscle(self):
@@ -117,7 +118,7 @@ class EditActions:
             if ans is None:
                 return False
             g = ans
-        return self.run(C.ApplyMethod(self.mdb, rows, fts, method, g))
+        return self.run(C.ApplyMethod(self.mdb, rows, fts, method, g)) is None
 
     def distribute(self, row=None):
         from .distribution import ManualDistributionDialog
@@ -127,16 +128,12 @@ class EditActions:
             self.statusBar().showMessage("Select a muscle first", 5000)
             return None
         d = ManualDistributionDialog(self, row)
-        self._dialogs.append(d)
-        d.finished.connect(lambda _r, d=d: self._dialogs.remove(d) if d in self._dialogs else None)
         d.show()
         return d
 
     def show_fiber_type_params(self):
         from .params import FiberTypeParamsDialog
         d = FiberTypeParamsDialog(self)
-        self._dialogs.append(d)
-        d.finished.connect(lambda _r, d=d: self._dialogs.remove(d) if d in self._dialogs else None)
         d.show()
         return d
 

@@ -22,64 +22,39 @@ SAVE_CHOICE_LABELS = {"rescale": "Rescale", "as-is": "Save as is", "cancel": "Ca
 
 class FileActions:
     # ------------------------------------------------------------ files
-    def maybe_save(self) -> bool:
-        """Ask about unsaved changes; True when it is fine to go on."""
-        if not self.is_modified():
-            return True
-        ans = self.prompts.unsaved_changes(self.display_name())
-        if ans == "save":
-            return self.file_save()
-        return ans == "discard"
-
-    def set_database(self, mdb: MuscleDatabase):
-        self.mdb = mdb
-        self._after_db_replaced()
-        if mdb.load_report:
-            self.prompts.info("Opened with notes", "\n".join(mdb.load_report))
-
-    def file_new(self):
-        if not self.maybe_save():
-            return
+    def new_database(self):
         human, feline, other = ("Shipped human fiber types", "Shipped feline fiber types",
                                 "Another fiber-type database file…")
         ans = self.prompts.item("New muscle database", "Fiber-type database for the new muscles:",
                                 [human, feline, other], 0)
         if ans is None:
-            return
+            return None
         if ans == other:
             p = self.prompts.open_file("Choose a fiber-type database", DB_FILTER)
             if not p:
-                return
+                return None
         else:
             p = shipped.path(shipped.HUMAN if ans == human else shipped.FELINE)
         try:
             ftdb = vm_core.load(p)
         except (VMError, OSError) as e:
             self.prompts.error("Cannot open the fiber-type database", str(e))
-            return
+            return None
         if not isinstance(ftdb, vm_core.FiberTypeDatabase):
             self.prompts.error("Not a fiber-type database", f"{p} is a muscle database")
-            return
-        mdb = MuscleDatabase(ftdb, [], fiber_type_path=str(ftdb.path or p))
-        self.set_database(mdb)
+            return None
         self.statusBar().showMessage("New muscle database; Edit → Add Muscle to start", 8000)
+        return MuscleDatabase(ftdb, [], fiber_type_path=str(ftdb.path or p))
 
-    def file_open(self):
-        if not self.maybe_save():
-            return
-        p = self.prompts.open_file("Open muscle database", DB_FILTER)
-        if p:
-            self.open_path(p)
+    def untitled_database(self):
+        return shipped.open_untitled(shipped.SAMPLE_MUSCLES)
+
+    def load_database(self, path):
+        return self.load_muscle_file(path)
 
     def open_path_checked(self, path):
-        """Open Recent: ask about unsaved changes; forget a file that is gone."""
-        if not os.path.exists(path):
-            self.recent.remove(path)
-            self.prompts.warning("Open Recent", f"{path} no longer exists; removed from the recent files")
-            return False
-        if self.maybe_save():
-            return self.open_path(path)
-        return False
+        """Open Recent (the name this had before the common document window)."""
+        return self.open_recent(path)
 
     def load_muscle_file(self, path) -> MuscleDatabase | None:
         """Load *path*, asking for its fiber-type file and a name mapping when
@@ -116,15 +91,6 @@ class FileActions:
             return None
         return mdb
 
-    def open_path(self, path) -> bool:
-        mdb = self.load_muscle_file(path)
-        if mdb is None:
-            return False
-        self.recent.add(str(path))
-        self.set_database(mdb)
-        self.statusBar().showMessage(f"Opened {path}", 8000)
-        return True
-
     def ask_mapping(self, mdb: MuscleDatabase, new_db) -> dict | None:
         """Map each used fiber type that *new_db* lacks; {} when none is
         missing, None when cancelled or impossible (reported)."""
@@ -159,12 +125,12 @@ class FileActions:
         mapping = self.ask_mapping(self.mdb, ftdb)
         if mapping is None:
             return False
-        ok = self.run(C.ChangeFiberTypeDatabase(self.mdb, ftdb, mapping, str(ftdb.path or p)))
-        if ok:
+        err = self.run(C.ChangeFiberTypeDatabase(self.mdb, ftdb, mapping, str(ftdb.path or p)))
+        if err is None:
             self._watch_fiber_type_file()
         else:
-            self.prompts.error("Fiber-type database not changed", self.statusBar().currentMessage())
-        return ok
+            self.prompts.error("Fiber-type database not changed", err)
+        return err is None
 
     def reload_fiber_type_db(self):
         p = self.mdb.fiber_type_db.path
@@ -206,44 +172,19 @@ class FileActions:
             if choice == "rescale":
                 cmd = (C.RescaleFractions(self.mdb, iss.muscle) if iss.kind == "fractions"
                        else C.RescaleUnits(self.mdb, iss.muscle, iss.fiber_type))
-                if not self.run(cmd):
+                if self.run(cmd) is not None:
                     return False
             else:
                 answered.add((iss.kind, iss.muscle, iss.fiber_type, iss.message))
 
-    def file_save(self) -> bool:
-        if not self.mdb.path or shipped.is_shipped(self.mdb.path):
-            return self.file_save_as()
-        return self.save_to(self.mdb.path)
-
-    def file_save_as(self) -> bool:
-        suggested = self.mdb.path or os.path.join(os.getcwd(), "muscles.json")
-        p = self.prompts.save_file("Save muscle database as", suggested=suggested)
-        if not p:
-            return False
-        return self.save_to(p)
-
-    def save_to(self, path) -> bool:
+    def write_database(self, path) -> str | None:
         if not self.confirm_checks(what="save"):
             self.statusBar().showMessage("Save cancelled", 5000)
-            return False
+            return None
         try:
             self.mdb.save(path)
         except (VMError, OSError) as e:
             self.prompts.error("Cannot save", str(e))
-            return False
-        self.undo_stack.setClean()
-        self.recent.add(str(path))
-        self._update_title()
-        self._update_labels()
+            return None
         skipped = len(self.mdb.muscles) - len(self.mdb.saved_muscles())
-        note = f" ({skipped} unnamed row{'s' if skipped != 1 else ''} not saved)" if skipped else ""
-        self.statusBar().showMessage(f"Saved {path}{note}", 8000)
-        return True
-
-    def file_close(self):
-        if not self.maybe_save():
-            return False
-        self.set_database(shipped.open_untitled(shipped.SAMPLE_MUSCLES))
-        return True
-
+        return f" ({skipped} unnamed row{'s' if skipped != 1 else ''} not saved)" if skipped else ""

@@ -8,6 +8,7 @@ derived F0 follows.
 """
 from __future__ import annotations
 
+from PySide6.QtCore import Qt
 from PySide6.QtWidgets import QDialog, QFormLayout, QGroupBox, QHBoxLayout, QLabel, QPushButton, QVBoxLayout
 
 from vm_core import shipped
@@ -94,7 +95,18 @@ class FiberTypeParamsDialog(QDialog):
         close.clicked.connect(self.close)
         row.addWidget(close)
         lay.addLayout(row)
+        self.setAttribute(Qt.WA_DeleteOnClose, True)
+        window.share_actions(self)
+        window.document.subscribe(self._document_changed)
         self.refresh()
+
+    def _document_changed(self, _changes):
+        self.refresh()
+
+    def closeEvent(self, event):
+        self.window.document.unsubscribe(self._document_changed)
+        self.window.forget_window(self)
+        super().closeEvent(event)
 
     def refresh(self):
         ftdb = self.window.mdb.fiber_type_db

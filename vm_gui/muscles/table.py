@@ -54,6 +54,7 @@ class MuscleTableModel(QAbstractTableModel):
         self._shape = (0, 0)
         self._keys: list[str] = []
         self._rekey()
+        self._shape = (len(self.db.muscles), len(self._keys))
 
     # -- structure ---------------------------------------------------------------
     @property
@@ -95,6 +96,24 @@ class MuscleTableModel(QAbstractTableModel):
         elif shape[0] and shape[1]:
             self.dataChanged.emit(self.index(0, 0), self.index(shape[0] - 1, shape[1] - 1))
             self.headerDataChanged.emit(Qt.Horizontal, 0, shape[1] - 1)
+
+    def document_changed(self, changes):
+        """Follow the window's document: rows added, removed or moved (or a new
+        database) reset the table; changed muscles redraw their rows.  Undo and
+        redo drop the refusal marks (what they refused is no longer asked)."""
+        doc = self.parent().document
+        if doc.cause in ("undo", "redo"):
+            self.invalid.clear()
+        if any(c.kind in ("added", "removed", "moved", "reset") for c in changes):
+            self.reset_all()
+            return
+        if any(c.kind == "database" for c in changes) or any(c.collection == "fiber_types" for c in changes):
+            self.refresh()
+            return
+        last = len(self._keys) - 1
+        for c in changes:
+            if c.kind == "changed" and c.collection == "muscles" and c.index is not None:
+                self.dataChanged.emit(self.index(c.index, 0), self.index(c.index, last))
 
     def reset_all(self):
         self.beginResetModel()

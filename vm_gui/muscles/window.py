@@ -10,18 +10,16 @@ import os
 import subprocess
 
 from PySide6.QtCore import QFileSystemWatcher, Qt
-from PySide6.QtGui import QAction, QActionGroup, QKeySequence, QUndoStack
-from PySide6.QtWidgets import (QAbstractItemView, QHBoxLayout, QLabel, QMainWindow, QSplitter, QTableView,
-                               QVBoxLayout, QWidget)
+from PySide6.QtGui import QAction, QActionGroup, QKeySequence
+from PySide6.QtWidgets import QAbstractItemView, QHBoxLayout, QLabel, QSplitter, QTableView, QVBoxLayout, QWidget
 
 import vm_core
 from vm_core import commands as C
 from vm_core import shipped
 from vm_core.errors import VMError
 from vm_core.muscles import OUTPUTS, RECRUITMENT, MuscleDatabase, parse_fraction_units
+from vm_gui.common.docwindow import DocumentWindow
 from vm_gui.common.prompts import PromptService
-from vm_gui.common.recent import RecentFiles
-from vm_gui.common.undo import push
 
 from . import exporting, helptexts
 from .editactions import EditActions
@@ -33,7 +31,7 @@ TITLE_SUFFIX = "Virtual Muscle Muscles"
 
 
 
-class MusclesWindow(FileActions, EditActions, QMainWindow):
+class MusclesWindow(FileActions, EditActions, DocumentWindow):
     """Main window over one muscle database.
 
     Parameters
@@ -46,30 +44,32 @@ class MusclesWindow(FileActions, EditActions, QMainWindow):
         ``launcher(argv)`` starts a program (default :func:`subprocess.Popen`).
     """
 
+    APP_NAME = APP_NAME
+    TITLE = TITLE_SUFFIX
+    UNTITLED = "untitled.json"
+    KIND = "muscle database"
+    SAVE_SUGGESTION = "muscles.json"
+
     def __init__(self, mdb: MuscleDatabase | None = None, prompts: PromptService | None = None,
                  launcher=None):
-        super().__init__()
-        self.prompts = prompts if prompts is not None else PromptService(self)
-        if self.prompts.parent is None:
-            self.prompts.parent = self
+        super().__init__(mdb if mdb is not None else shipped.open_untitled(shipped.SAMPLE_MUSCLES), prompts)
         self.launcher = launcher if launcher is not None else (lambda argv: subprocess.Popen(argv))
-        self.recent = RecentFiles(APP_NAME)
         self.clipboard: list = []
         self.clipboard_source = ""
-        self.mdb = mdb if mdb is not None else shipped.open_untitled(shipped.SAMPLE_MUSCLES)
-        self.undo_stack = QUndoStack(self)
-        self.undo_stack.cleanChanged.connect(self._update_title)
-        self.undo_stack.indexChanged.connect(lambda _i: self._update_actions())
-        self._dialogs: list = []
         self.help_windows: dict = {}
         self._watcher = QFileSystemWatcher(self)
         self._watcher.fileChanged.connect(self._fiber_type_file_changed)
 
         self.model = MuscleTableModel(lambda: self.mdb, self._commit_cell, self)
+        self.document.subscribe(self.model.document_changed)
         self._build_ui()
-        self._build_menus()
-        self._after_db_replaced()
+        self.build_menus()
+        self.show_database(new=True)
         self.statusBar().showMessage("Ready")
+
+    @property
+    def mdb(self) -> MuscleDatabase:
+        return self.document.db
 
     # ------------------------------------------------------------------ UI
     def _build_ui(self):
@@ -127,49 +127,34 @@ class MusclesWindow(FileActions, EditActions, QMainWindow):
             sm._vm_hooked = True
 
     def _action(self, menu, text, slot, shortcut=None, tip=None, name=None):
-        a = QAction(text, self)
-        if shortcut is not None:
-            a.setShortcut(QKeySequence(shortcut))
-        if tip:
-            a.setStatusTip(tip)
-            a.setToolTip(tip)
-        a.triggered.connect(lambda _checked=False: slot())
-        a.setObjectName(name or text)
-        menu.addAction(a)
-        return a
+        return self.make_action(menu, text, slot, shortcut, tip or "", name)
 
-    def _build_menus(self):
+    def build_menus(self):
+        """The menu bar and toolbar: one method per menu, so that other branches' entries merge."""
+        f = self.build_muscles_file_menu()
+        e = self.build_edit_menu()
+        m = self.build_muscles_menu()
+        mo = self.build_model_menu()
+        h = self.build_help_menu()
+        for menu in (f, e, m, mo, h):
+            menu.setToolTipsVisible(True)
+        self.build_toolbar()
+
+    def build_muscles_file_menu(self):
+        def fiber_type_entries(f):
+            self.act_select_ft = self._action(f, "Select &Fiber Type Database...", self.select_fiber_type_db,
+                                              None, "Use another fiber-type database (fiber types matched by name)")
+            self.act_reload_ft = self._action(f, "Re&load Fiber Type Database", self.reload_fiber_type_db, None,
+                                              "Read the fiber-type database file again (after editing it)")
+        f = self.build_file_menu(fiber_type_entries)
+        self.finish_file_menu(f)
+        return f
+
+    def build_edit_menu(self):
         mb = self.menuBar()
         S = QKeySequence.StandardKey
-        f = mb.addMenu("&File")
-        self.act_new = self._action(f, "&New…", self.file_new, S.New,
-                                    "New muscle database on a fiber-type database")
-        self.act_open = self._action(f, "&Open…", self.file_open, S.Open,
-                                     "Open a muscle database (.json or original .mat)")
-        self.recent_menu = f.addMenu("Open &Recent")
-        self.recent_menu.aboutToShow.connect(self._fill_recent)
-        self._fill_recent()
-        f.addSeparator()
-        self.act_select_ft = self._action(f, "Select &Fiber Type Database…", self.select_fiber_type_db, None,
-                                          "Use another fiber-type database (fiber types matched by name)")
-        self.act_reload_ft = self._action(f, "Re&load Fiber Type Database", self.reload_fiber_type_db, None,
-                                          "Read the fiber-type database file again (after editing it)")
-        f.addSeparator()
-        self.act_save = self._action(f, "&Save", self.file_save, S.Save, "Save the muscle database")
-        self.act_save_as = self._action(f, "Save &As…", self.file_save_as, S.SaveAs,
-                                        "Save under a new name, as .json or original .mat")
-        f.addSeparator()
-        self.act_close = self._action(f, "&Close", self.file_close, S.Close,
-                                      "Close this database (an untitled sample remains open)")
-        self.act_quit = self._action(f, "&Quit", self.close, S.Quit, "Quit vm-muscles")
-
         e = mb.addMenu("&Edit")
-        self.act_undo = self.undo_stack.createUndoAction(self, "&Undo")
-        self.act_undo.setShortcut(QKeySequence(S.Undo))
-        self.act_redo = self.undo_stack.createRedoAction(self, "&Redo")
-        self.act_redo.setShortcut(QKeySequence(S.Redo))
-        e.addAction(self.act_undo)
-        e.addAction(self.act_redo)
+        self.build_undo_actions(e)
         e.addSeparator()
         self.act_cut = self._action(e, "Cu&t Muscle", self.cut_muscles, S.Cut, "Cut the selected muscles")
         self.act_copy = self._action(e, "&Copy Muscle", self.copy_muscles, S.Copy,
@@ -189,7 +174,10 @@ class MusclesWindow(FileActions, EditActions, QMainWindow):
         e.addSeparator()
         self.act_comments = self._action(e, "Database &Comments…", self.edit_comments, None,
                                          "Edit the comments stored with the muscle database")
+        return e
 
+    def build_muscles_menu(self):
+        mb = self.menuBar()
         m = mb.addMenu("&Muscles")
         self.act_import = self._action(m, "&Import Muscle…", self.import_muscle, None,
                                        "Copy a muscle of another database into the clipboard")
@@ -206,7 +194,10 @@ class MusclesWindow(FileActions, EditActions, QMainWindow):
         self.act_params = self._action(m, "&Fiber-Type Database Parameters…", self.show_fiber_type_params, None,
                                        "Specific tension and tendon properties live in the fiber-type "
                                        "database: show them, open it in vm-fibertypes")
+        return m
 
+    def build_model_menu(self):
+        mb = self.menuBar()
         mo = mb.addMenu("M&odel")
         rs = mo.addMenu("Set &Recruitment Strategy")
         self.strategy_group = QActionGroup(self)
@@ -236,8 +227,11 @@ class MusclesWindow(FileActions, EditActions, QMainWindow):
                                         "Regenerate the muscles of a model file from the current databases")
         self.act_preview = self._action(mo, "&Preview", self.show_preview, "F5",
                                         "Recompute the force-response preview")
+        return mo
 
-        h = mb.addMenu("&Help")
+    def build_help_menu(self):
+        S = QKeySequence.StandardKey
+        h = self.menuBar().addMenu("&Help")
         self.act_help_props = self._action(h, "Muscle &Properties", self.help_properties, S.HelpContents,
                                            "Definition of every muscle property")
         self.act_help_apportion = self._action(h, "&Apportioning Methods", self.help_apportioning)
@@ -246,8 +240,9 @@ class MusclesWindow(FileActions, EditActions, QMainWindow):
                                                "The equations of the muscle model")
         h.addSeparator()
         self.act_about = self._action(h, "&About", self.help_about)
-        for menu in (f, e, m, mo, h):
-            menu.setToolTipsVisible(True)
+        return h
+
+    def build_toolbar(self):
         for a, short in ((self.act_add, "Add"), (self.act_delete, "Delete"), (self.act_copy, "Copy"),
                          (self.act_paste, "Paste"), (self.act_distribute, "Distribute units…"),
                          (self.act_export, "Export model…"), (self.act_open, "Open…")):
@@ -262,27 +257,7 @@ class MusclesWindow(FileActions, EditActions, QMainWindow):
             else:
                 tb.addAction(a)
 
-    def _fill_recent(self):
-        self.recent_menu.clear()
-        paths = self.recent.paths()
-        for p in paths:
-            a = self.recent_menu.addAction(p)
-            a.triggered.connect(lambda _c=False, p=p: self.open_path_checked(p))
-        if not paths:
-            a = self.recent_menu.addAction("(none)")
-            a.setEnabled(False)
-
     # -------------------------------------------------------------- state
-    def display_name(self) -> str:
-        return os.path.basename(self.mdb.path) if self.mdb.path else "untitled.json"
-
-    def _update_title(self, *_):
-        self.setWindowTitle(f"{self.display_name()}[*] — {TITLE_SUFFIX}")
-        self.setWindowModified(not self.undo_stack.isClean())
-
-    def is_modified(self) -> bool:
-        return not self.undo_stack.isClean()
-
     def _update_labels(self):
         ftp = self.mdb.fiber_type_db.path or self.mdb.fiber_type_path or "(none)"
         shown = self.mdb.fiber_type_path or ftp
@@ -311,47 +286,29 @@ class MusclesWindow(FileActions, EditActions, QMainWindow):
         if p and os.path.isfile(p):
             self._watcher.addPath(str(p))
 
-    def _after_db_replaced(self):
-        """A new database is shown: clean stack, fresh table, title, preview."""
-        for d in list(self._dialogs):
-            d.close()
-        self._dialogs.clear()
-        self.undo_stack.clear()
-        self.undo_stack.setClean()
-        self.model.reset_all()
-        self._selection_hooks()
-        self._update_title()
-        self._update_labels()
-        self._update_actions()
-        self._watch_fiber_type_file()
-        self.params.refresh()
-        if self.mdb.muscles:
-            self.table.setCurrentIndex(self.model.index(0, 0))
-        self.preview.request()
-
-    def _after_command(self, cmd=None):
-        """Runs after every apply / undo / redo of a core command."""
-        self.model.refresh()
+    def show_database(self, new: bool = False):
+        """Labels, actions, the parameter strip and the preview (the table
+        follows the document itself)."""
+        self.update_title()
         self._update_labels()
         self._update_actions()
         self.params.refresh()
-        for d in list(self._dialogs):
-            d.refresh()
+        if new:
+            self._watch_fiber_type_file()
+            if self.mdb.muscles:
+                self.table.setCurrentIndex(self.model.index(0, 0))
         self.preview.request()
 
-    def run(self, command) -> bool:
-        """Apply *command* and push it; report a refusal in the status bar."""
-        err = push(self.undo_stack, command, self._after_command)
-        if err:
-            self.statusBar().showMessage(err, 10000)
-            return False
-        self._after_command(command)
-        if command.message:
+    def _document_changed(self, changes):
+        self.show_database(new=any(c.kind == "reset" for c in changes))
+
+    def run(self, command) -> str | None:
+        """Apply *command* and push it; None, or the refusal (shown in the status bar)."""
+        err = super().run(command)
+        if err is None and command.message:
             self.statusBar().showMessage(command.message, 10000)
             self.prompts.info("Apportioning", command.message)
-        else:
-            self.statusBar().showMessage(command.label, 5000)
-        return True
+        return err
 
     def _commit_cell(self, row: int, key: str, text: str) -> str | None:
         if key.startswith("ft:"):
@@ -364,15 +321,7 @@ class MusclesWindow(FileActions, EditActions, QMainWindow):
             cmd = C.SetAllocation(self.mdb, row, ft, P, None if N == -1 else N)
         else:
             cmd = C.SetMuscleField(self.mdb, row, key, text)
-        err = push(self.undo_stack, cmd, self._after_command)
-        if err:
-            self.statusBar().showMessage(err, 10000)
-            return err
-        self._after_command(cmd)
-        self.statusBar().showMessage(cmd.message or cmd.label, 8000)
-        if cmd.message:
-            self.prompts.info("Apportioning", cmd.message)
-        return None
+        return self.run(cmd)
 
     # ---------------------------------------------------------- selection
     def selected_rows(self) -> list[int]:
@@ -407,14 +356,8 @@ class MusclesWindow(FileActions, EditActions, QMainWindow):
     def _selection_changed(self):
         self.preview.request()
 
-    def closeEvent(self, event):
-        if self.maybe_save():
-            self.preview.shutdown()
-            for d in list(self._dialogs):
-                d.close()
-            event.accept()
-        else:
-            event.ignore()
+    def closing(self):
+        self.preview.shutdown()
 
     # ------------------------------------------------------------ model
     def set_recruitment(self, key):
