@@ -112,6 +112,7 @@ def test_general_parameters_window(qtbot, window):
 # ---------------------------------------------------------------- curves
 def test_curves_follow_selection_and_controls(qtbot, window):
     w = window
+    w.curves.set_mode("selected")
     qtbot.mouseClick(w.table.horizontalHeader().viewport(), Qt.LeftButton,
                      pos=w.table.horizontalHeader().viewport().rect().topLeft()
                      + type(w.table.horizontalHeader().viewport().rect().topLeft())(

@@ -1,6 +1,14 @@
 """Live curves of the fiber types (pyqtgraph): FL, FV, Af, passive, tendon.
 
 The numbers come from :mod:`vm_core.curves`; this panel only draws them.
+
+Which fiber types are drawn is explicit: all of them, the table's selected
+columns, or the ones checked in the panel's list (:data:`DRAW_MODES`).
+Each fiber type keeps one style, by column: one of ten colours and, from
+the eleventh type on, a dash pattern and a mark symbol of its own, so that
+up to 40 types stay distinct.  The plot items are created once and reused
+(a redraw only hands new data to the curves that changed): recreating them
+was what made a redraw slow.
 """
 from __future__ import annotations
 
@@ -9,28 +17,111 @@ import time
 
 import numpy as np
 import pyqtgraph as pg
-from PySide6.QtCore import Qt, Signal
-from PySide6.QtWidgets import (QDoubleSpinBox, QGridLayout, QHBoxLayout, QLabel, QPushButton,
-                               QVBoxLayout, QWidget)
+from PySide6.QtCore import QSize, Qt, Signal
+from PySide6.QtGui import QColor, QIcon, QPainter, QPen, QPixmap
+from PySide6.QtWidgets import (QComboBox, QDoubleSpinBox, QGridLayout, QHBoxLayout, QLabel,
+                               QListWidget, QListWidgetItem, QPushButton, QVBoxLayout, QWidget)
 
 from vm_core import curves
 from vm_gui.common.plotexport import export_csv, export_widget_png, export_widget_svg
 
 PALETTE = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2",
            "#17becf", "#7f7f7f", "#bcbd22"]
+DASHES = [Qt.SolidLine, Qt.DashLine, Qt.DotLine, Qt.DashDotLine]
+SYMBOLS = ["o", "s", "t", "d"]
+
+#: (key, label) of the choices of drawn fiber types
+DRAW_MODES = (("all", "All fiber types"), ("selected", "Selected columns"),
+              ("checked", "Checked in the list"))
 
 LENGTHS = np.linspace(0.5, 1.8, 261)
 TENDON_LENGTHS = np.linspace(0.95, 1.02, 141)
 
 
 def color(i: int) -> str:
+    """Colour of the fiber type in column *i*."""
     return PALETTE[i % len(PALETTE)]
 
 
-class CurvesPanel(QWidget):
-    """Five plots of the selected fiber types, redrawn by :meth:`update_curves`."""
+def style(i: int) -> tuple[str, Qt.PenStyle, str]:
+    """(colour, dash, mark symbol) of the fiber type in column *i*: distinct
+    for the first ``len(PALETTE) * len(DASHES)`` (40) columns."""
+    k = (i // len(PALETTE)) % len(DASHES)
+    return color(i), DASHES[k], SYMBOLS[k]
 
-    #: emitted when a control (Af length, Lmax) changes: the owner redraws
+
+def _pen(i: int, width: float = 2):
+    c, dash, _s = style(i)
+    return pg.mkPen(c, width=width, style=dash)
+
+
+def _swatch(i: int) -> QIcon:
+    """A short line in the fiber type's colour and dash, for the list."""
+    pm = QPixmap(28, 12)
+    pm.fill(Qt.transparent)
+    p = QPainter(pm)
+    c, dash, _s = style(i)
+    pen = QPen(QColor(c))
+    pen.setWidth(2)
+    pen.setStyle(dash)
+    p.setPen(pen)
+    p.drawLine(1, 6, 27, 6)
+    p.end()
+    return QIcon(pm)
+
+
+class _Sample(pg.ItemSample):
+    """A legend sample that does not hide anything when clicked."""
+
+    def mouseClickEvent(self, event):
+        event.ignore()
+
+
+class _CurvePool:
+    """Reused data items of one plot: :meth:`show` hands each spec to an
+    existing item (touching it only when its data or style changed),
+    creates items only when more are needed and removes the surplus."""
+
+    def __init__(self, plot_item):
+        self.plot_item = plot_item
+        self.items: list = []
+        self.keys: list = []
+
+    def show(self, specs) -> None:
+        """specs: [(name, x, y, style_key, opts)] in drawing order."""
+        for k, (name, x, y, skey, opts) in enumerate(specs):
+            y = np.asarray(y, float)
+            if k < len(self.items):
+                item = self.items[k]
+                old = self.keys[k]
+                if (old[0] == name and old[1] == skey and np.array_equal(old[2], x, equal_nan=True)
+                        and np.array_equal(old[3], y, equal_nan=True)):
+                    continue
+                if old[0] != name or old[1] != skey:
+                    item.opts["name"] = name
+                    item.setData(x, y, **opts)
+                else:
+                    item.setData(x, y)
+                self.keys[k] = (name, skey, x, y)
+            else:
+                item = pg.PlotDataItem(x, y, name=name, connect="finite", **opts)
+                self.plot_item.addItem(item)
+                if self.plot_item.legend is not None:
+                    self.plot_item.legend.removeItem(item)
+                self.items.append(item)
+                self.keys.append((name, skey, x, y))
+        for item in self.items[len(specs):]:
+            self.plot_item.removeItem(item)
+        del self.items[len(specs):]
+        del self.keys[len(specs):]
+
+
+class CurvesPanel(QWidget):
+    """Five plots of the drawn fiber types and their legend, redrawn by
+    :meth:`update_curves`; :attr:`plot_area` holds the plots only (what an
+    export shows)."""
+
+    #: emitted when a control (Af length, Lmax, drawn set) changes: the owner redraws
     controlsChanged = Signal()
 
     TITLES = {
@@ -44,8 +135,12 @@ class CurvesPanel(QWidget):
     def __init__(self, parent=None):
         super().__init__(parent)
         self.last_draw_ms = 0.0
+        self.drawn: list[int] = []
         self.plots: dict[str, pg.PlotWidget] = {}
-        grid = QGridLayout()
+        self.plot_area = QWidget()
+        self.plot_area.setObjectName("curves_plot_area")
+        grid = QGridLayout(self.plot_area)
+        grid.setContentsMargins(0, 0, 0, 0)
         grid.setSpacing(4)
         places = {"fl": (0, 0), "fv": (0, 1), "af": (0, 2), "passive": (1, 0), "tendon": (1, 1)}
         for key, (title, xl, yl) in self.TITLES.items():
@@ -59,16 +154,51 @@ class CurvesPanel(QWidget):
                 a.setTextPen("k")
                 a.setLabel(text, color="k")
             item.showGrid(x=True, y=True, alpha=0.25)
-            w.setMinimumSize(260, 190)
+            w.setMinimumSize(240, 180)
             w.setObjectName(f"plot_{key}")
             self.plots[key] = w
             grid.addWidget(w, *places[key])
-        self.plots["fl"].getPlotItem().addLegend(offset=(-5, 5), labelTextColor="k",
-                                                 brush=pg.mkBrush(255, 255, 255, 200))
         self.plots["passive"].getPlotItem().addLegend(offset=(5, 5), labelTextColor="k",
                                                       brush=pg.mkBrush(255, 255, 255, 200))
+        self.plots["passive"].getPlotItem().setYRange(-0.5, 2.0, padding=0)
+        # FL and Af lie in [0, 1] over known abscissae: fixed ranges, no
+        # bounds of every curve to gather at each redraw
+        self.plots["fl"].getPlotItem().setRange(xRange=(LENGTHS[0], LENGTHS[-1]), yRange=(0, 1.05))
+        self.plots["af"].getPlotItem().setYRange(0, 1.05)
+        self.plots["af"].getPlotItem().enableAutoRange(y=False)
+        self._af_top = None
+        self._af_title = ""
+
+        # the legend of the fiber types: a view of its own, exported with the plots
+        self.legend_view = pg.GraphicsLayoutWidget()
+        self.legend_view.setObjectName("curves_legend")
+        self.legend_view.setBackground("w")
+        self.legend_view.setMinimumSize(240, 180)
+        self.legend_view.ci.setContentsMargins(4, 4, 4, 4)
+        self.legend_title = pg.LabelItem("Fiber types", color="k", size="10pt")
+        self.legend_view.addItem(self.legend_title, row=0, col=0)
+        self.legend = pg.LegendItem(labelTextColor="k", labelTextSize="8pt", sampleType=_Sample,
+                                    verSpacing=-4, horSpacing=8)
+        self.legend_view.addItem(self.legend, row=1, col=0)
+        self.legend_view.ci.layout.setRowStretchFactor(2, 1)
+        self.legend_view.addItem(pg.GraphicsWidget(), row=2, col=0)
+        grid.addWidget(self.legend_view, 1, 2)
+        self._legend_key = None
+
+        self.pools = {key: _CurvePool(self.plots[key].getPlotItem()) for key in ("fl", "fv", "af")}
+        self.mark_pools = {key: _CurvePool(self.plots[key].getPlotItem()) for key in ("fv", "af")}
+        self.pe1 = self._fixed("passive", pg.mkPen("#444444", width=2), legend=True)
+        self.pe2 = self._fixed("passive", pg.mkPen("#444444", width=2, style=Qt.DashLine), legend=True)
+        self.se = self._fixed("tendon", pg.mkPen("#444444", width=2))
 
         # controls
+        self.draw_mode = QComboBox()
+        self.draw_mode.setObjectName("draw_mode")
+        for key, label in DRAW_MODES:
+            self.draw_mode.addItem(label, key)
+        self.draw_mode.setToolTip("Which fiber types the curves show: all of them, the columns selected "
+                                  "in the table, or the ones checked in the list at the right")
+        self.draw_mode.currentIndexChanged.connect(lambda _i: self.controlsChanged.emit())
         self.af_length = QDoubleSpinBox()
         self.af_length.setObjectName("af_length")
         self.af_length.setRange(0.5, 1.8)
@@ -90,11 +220,12 @@ class CurvesPanel(QWidget):
         self.lmax.valueChanged.connect(self.controlsChanged)
         self.export_button = QPushButton("Export curves...")
         self.export_button.setObjectName("export_curves")
-        self.export_button.setToolTip("Save these curves as a PNG or SVG picture, or their data as CSV")
-        self.note = QLabel("")
-        self.note.setObjectName("curves_note")
+        self.export_button.setToolTip("Save the plots as a PNG or SVG picture, or their data as CSV")
 
         controls = QHBoxLayout()
+        controls.addWidget(QLabel("Draw:"))
+        controls.addWidget(self.draw_mode)
+        controls.addSpacing(12)
         controls.addWidget(QLabel("Af at L ="))
         controls.addWidget(self.af_length)
         controls.addSpacing(12)
@@ -103,75 +234,203 @@ class CurvesPanel(QWidget):
         controls.addStretch(1)
         controls.addWidget(self.export_button)
 
-        # the tendon plot shares the last row with an explanation
-        info = QLabel("Curves of the selected fiber types (all when none is selected).\n"
-                      "Marks: V0.5 on FV, f0.5 on Af.\nPassive and tendon curves belong to the "
+        # the list of fiber types: check the ones to draw
+        self.type_list = QListWidget()
+        self.type_list.setObjectName("drawn_types")
+        self.type_list.setIconSize(QSize(28, 12))
+        self.type_list.setToolTip("Check the fiber types to draw (the drawing switches to 'Checked in "
+                                  "the list'); grey: not drawn now")
+        self.type_list.itemChanged.connect(self._check_toggled)
+        self._list_key = None
+        self._filling = False
+        self.note = QLabel("")
+        self.note.setObjectName("curves_note")
+        self.note.setWordWrap(True)
+        info = QLabel("Marks: V0.5 on FV, f0.5 on Af. Passive and tendon curves belong to the "
                       "database.")
         info.setWordWrap(True)
-        info.setAlignment(Qt.AlignTop | Qt.AlignLeft)
         side = QVBoxLayout()
-        side.addWidget(info)
+        side.setContentsMargins(0, 0, 0, 0)
+        side.addWidget(QLabel("Fiber types to draw:"))
+        side.addWidget(self.type_list, 1)
         side.addWidget(self.note)
-        side.addStretch(1)
-        grid.addLayout(side, 1, 2)
+        side.addWidget(info)
+        side_w = QWidget()
+        side_w.setLayout(side)
+        side_w.setMaximumWidth(180)
+
+        body = QHBoxLayout()
+        body.setContentsMargins(0, 0, 0, 0)
+        body.addWidget(self.plot_area, 1)
+        body.addWidget(side_w)
 
         lay = QVBoxLayout(self)
         lay.setContentsMargins(0, 0, 0, 0)
         lay.addLayout(controls)
-        lay.addLayout(grid, 1)
-        self.plot_area = self
+        lay.addLayout(body, 1)
 
-    # ------------------------------------------------------------------
-    def update_curves(self, db, indices) -> None:
-        """Redraw every plot for fiber types *indices* of *db*."""
-        t0 = time.perf_counter()
-        fts = [(i, db.fiber_types[i]) for i in indices if 0 <= i < len(db.fiber_types)]
-        for w in self.plots.values():
-            w.getPlotItem().clear()
-        L_af = self.af_length.value()
-        self.plots["af"].getPlotItem().setTitle(f"Activation-frequency at L = {L_af:g} L0",
-                                                color="k", size="10pt")
-        velocities = curves.velocity_range([ft for _i, ft in fts])
-        freqs = curves.frequency_range([ft for _i, ft in fts])
-        for i, ft in fts:
-            name = ft.name or f"column {i + 1}"
-            pen = pg.mkPen(color(i), width=2)
-            self._curve("fl", LENGTHS, curves.force_length(ft, LENGTHS), pen, name, legend=True)
-            self._curve("fv", velocities, curves.force_velocity(ft, velocities, 1.0), pen, f"FV {name}")
-            self._curve("af", freqs, curves.activation_frequency_pps(ft, freqs, L_af), pen, f"Af {name}")
-            if ft.v05 < 0 and np.isfinite(ft.v05):
-                y = curves.force_velocity(ft, np.array([ft.v05]), 1.0)
-                self._mark("fv", ft.v05, y, i, f"V0.5 {name}")
-            if ft.f05 > 0 and np.isfinite(ft.f05):
-                y = curves.activation_frequency_pps(ft, np.array([ft.f05]), L_af)
-                self._mark("af", ft.f05, y, i, f"f0.5 {name}")
-        g = db.general
-        lmax = self.lmax.value()
-        pe1 = curves.passive_pe1(g, LENGTHS, Lmax=lmax)
-        pe2 = curves.passive_pe2(g, LENGTHS)
-        self._curve("passive", LENGTHS, pe1, pg.mkPen("#444444", width=2), f"PE1 (Lmax {lmax:g})",
-                    legend=True)
-        self._curve("passive", LENGTHS, pe2, pg.mkPen("#444444", width=2, style=Qt.DashLine), "PE2",
-                    legend=True)
-        self._curve("tendon", TENDON_LENGTHS, curves.tendon(g, TENDON_LENGTHS),
-                    pg.mkPen("#444444", width=2), "SE")
-        self.plots["passive"].getPlotItem().setYRange(-0.5, 2.0, padding=0)
-        self.note.setText(f"{len(fts)} fiber type{'s' if len(fts) != 1 else ''} drawn")
-        self.last_draw_ms = 1000 * (time.perf_counter() - t0)
-
-    def _curve(self, key, x, y, pen, name, legend=False):
-        item = pg.PlotDataItem(x, np.asarray(y, float), pen=pen, name=name, connect="finite")
-        self.plots[key].getPlotItem().addItem(item)
-        if not legend and self.plots[key].getPlotItem().legend is not None:
-            self.plots[key].getPlotItem().legend.removeItem(item)
+    def _fixed(self, key, pen, legend=False):
+        item = pg.PlotDataItem([], [], pen=pen, name="", connect="finite")
+        pi = self.plots[key].getPlotItem()
+        pi.addItem(item)
+        if not legend and pi.legend is not None:
+            pi.legend.removeItem(item)
         return item
 
-    def _mark(self, key, x, y, i, name):
-        item = pg.PlotDataItem([float(x)], np.asarray(y, float), pen=None, symbol="o", symbolSize=9,
-                               symbolBrush=color(i), symbolPen="k", name=name)
-        self.plots[key].getPlotItem().addItem(item)
-        if self.plots[key].getPlotItem().legend is not None:
-            self.plots[key].getPlotItem().legend.removeItem(item)
+    # ------------------------------------------------------------------ drawn set
+    def mode(self) -> str:
+        return self.draw_mode.currentData()
+
+    def set_mode(self, key: str) -> None:
+        self.draw_mode.setCurrentIndex(self.draw_mode.findData(key))
+
+    def checked(self) -> list[int]:
+        """Columns checked in the list."""
+        return [k for k in range(self.type_list.count())
+                if self.type_list.item(k).checkState() == Qt.Checked]
+
+    def set_checked(self, columns) -> None:
+        """Check exactly *columns* in the list (the drawing follows in 'checked' mode)."""
+        columns = set(columns)
+        self._filling = True
+        try:
+            for k in range(self.type_list.count()):
+                self.type_list.item(k).setCheckState(Qt.Checked if k in columns else Qt.Unchecked)
+        finally:
+            self._filling = False
+        self.controlsChanged.emit()
+
+    def drawn_columns(self, n: int, selected) -> list[int]:
+        """Columns to draw among *n* fiber types, *selected* being the table's
+        selected columns (empty: none selected)."""
+        mode = self.mode()
+        if mode == "selected" and selected:
+            return [i for i in selected if 0 <= i < n]
+        if mode == "checked":
+            return [i for i in self.checked() if i < n]
+        return list(range(n))
+
+    def _check_toggled(self, _item) -> None:
+        if self._filling:
+            return
+        if self.mode() != "checked":
+            self.set_mode("checked")   # emits controlsChanged
+        else:
+            self.controlsChanged.emit()
+
+    def _fill_list(self, names) -> None:
+        """One checkable entry per fiber type; check states kept by name."""
+        key = tuple(names)
+        if key == self._list_key:
+            return
+        old = {}
+        for k in range(self.type_list.count()):
+            it = self.type_list.item(k)
+            old.setdefault(it.text(), it.checkState())
+        self._filling = True
+        try:
+            self.type_list.clear()
+            for i, name in enumerate(names):
+                it = QListWidgetItem(_swatch(i), name)
+                it.setFlags(it.flags() | Qt.ItemIsUserCheckable)
+                it.setCheckState(old.get(name, Qt.Checked))
+                self.type_list.addItem(it)
+        finally:
+            self._filling = False
+        self._list_key = key
+
+    def _mark_drawn(self, drawn) -> None:
+        drawn = set(drawn)
+        self._filling = True   # a changed colour is an itemChanged too
+        try:
+            for k in range(self.type_list.count()):
+                it = self.type_list.item(k)
+                colour = QColor("black") if k in drawn else QColor("#999999")
+                if it.foreground().color() != colour:
+                    it.setForeground(colour)
+        finally:
+            self._filling = False
+
+    def _update_legend(self, entries) -> None:
+        """entries: [(column, name)] drawn; rebuilt only when they change."""
+        key = tuple(entries)
+        if key == self._legend_key:
+            return
+        self.legend.clear()
+        n = len(entries)
+        self.legend.setColumnCount(1 if n <= 10 else 2 if n <= 20 else 3)
+        for i, name in entries:
+            self.legend.addItem(_Sample(pg.PlotDataItem([], [], pen=_pen(i))), name)
+        self.legend_title.setText("Fiber types" if n else "No fiber type drawn", color="k", size="10pt")
+        self._legend_key = key
+
+    # ------------------------------------------------------------------ drawing
+    def update_curves(self, db, selected) -> None:
+        """Redraw every plot for *db*, *selected* being the table's selected
+        columns (used in 'selected' mode)."""
+        t0 = time.perf_counter()
+        names = [ft.name or f"column {i + 1}" for i, ft in enumerate(db.fiber_types)]
+        self._fill_list(names)
+        indices = self.drawn_columns(len(db.fiber_types), list(selected))
+        self.drawn = indices
+        self._mark_drawn(indices)
+        fts = [(i, db.fiber_types[i]) for i in indices]
+        L_af = self.af_length.value()
+        title = f"Activation-frequency at L = {L_af:g} L0"
+        if title != self._af_title:
+            self.plots["af"].getPlotItem().setTitle(title, color="k", size="10pt")
+            self._af_title = title
+        velocities = curves.velocity_range([ft for _i, ft in fts])
+        freqs = curves.frequency_range([ft for _i, ft in fts])
+        if freqs[-1] != self._af_top:
+            self.plots["af"].getPlotItem().setXRange(0, freqs[-1])
+            self._af_top = freqs[-1]
+        specs = {"fl": [], "fv": [], "af": []}
+        marks = {"fv": [], "af": []}
+        for i, ft in fts:
+            name = names[i]
+            c, _dash, sym = style(i)
+            opts = {"pen": _pen(i)}
+            skey = i
+            specs["fl"].append((name, LENGTHS, curves.force_length(ft, LENGTHS), skey, opts))
+            specs["fv"].append((f"FV {name}", velocities, curves.force_velocity(ft, velocities, 1.0),
+                                skey, opts))
+            specs["af"].append((f"Af {name}", freqs, curves.activation_frequency_pps(ft, freqs, L_af),
+                                skey, opts))
+            mark = {"pen": None, "symbol": sym, "symbolSize": 9, "symbolBrush": c, "symbolPen": "k"}
+            if ft.v05 < 0 and np.isfinite(ft.v05):
+                x = np.array([float(ft.v05)])
+                marks["fv"].append((f"V0.5 {name}", x, curves.force_velocity(ft, x, 1.0), skey, mark))
+            if ft.f05 > 0 and np.isfinite(ft.f05):
+                x = np.array([float(ft.f05)])
+                marks["af"].append((f"f0.5 {name}", x, curves.activation_frequency_pps(ft, x, L_af),
+                                    skey, mark))
+        for key, pool in self.pools.items():
+            pool.show(specs[key])
+        for key, pool in self.mark_pools.items():
+            pool.show(marks[key])
+        g = db.general
+        lmax = self.lmax.value()
+        self._set(self.pe1, LENGTHS, curves.passive_pe1(g, LENGTHS, Lmax=lmax), f"PE1 (Lmax {lmax:g})")
+        self._set(self.pe2, LENGTHS, curves.passive_pe2(g, LENGTHS), "PE2")
+        self._set(self.se, TENDON_LENGTHS, curves.tendon(g, TENDON_LENGTHS), "SE")
+        self._update_legend([(i, names[i]) for i in indices])
+        n = len(fts)
+        self.note.setText(f"{n} of {len(names)} fiber type{'s' if len(names) != 1 else ''} drawn")
+        self.last_draw_ms = 1000 * (time.perf_counter() - t0)
+
+    def _set(self, item, x, y, name) -> None:
+        y = np.asarray(y, float)
+        old = item.getData()[1]
+        if item.name() == name and old is not None and np.array_equal(old, y, equal_nan=True):
+            return
+        if item.name() != name:
+            item.opts["name"] = name
+            legend = self.plots["passive"].getPlotItem().legend
+            label = legend.getLabel(item) if item in (self.pe1, self.pe2) else None
+            if label is not None:
+                label.setText(name)
+        item.setData(x, y)
 
     # ------------------------------------------------------------------
     def curves(self):
@@ -180,7 +439,7 @@ class CurvesPanel(QWidget):
         for key, w in self.plots.items():
             for c in w.getPlotItem().listDataItems():
                 x, y = c.getData()
-                if x is None or y is None:
+                if x is None or y is None or not c.isVisible():
                     continue
                 out.append((f"{key}: {c.name()}", np.asarray(x, float), np.asarray(y, float)))
         return out
@@ -193,12 +452,12 @@ class CurvesPanel(QWidget):
         return None
 
     def export(self, path) -> None:
-        """Export as .png, .svg (picture of the plots) or .csv (their data)."""
+        """Export as .png, .svg (a picture of the plots and the legend) or .csv (their data)."""
         ext = os.path.splitext(str(path))[1].lower()
         if ext == ".png":
             export_widget_png(self.plot_area, path)
         elif ext == ".svg":
-            export_widget_svg(self.plot_area, path)
+            export_widget_svg(self.plot_area, path, title="Fiber-type curves")
         elif ext == ".csv":
             export_csv(self.curves(), path)
         else:

@@ -157,7 +157,7 @@ class FiberTypesWindow(FileActions, ClipboardActions, QMainWindow):
         lv.setContentsMargins(0, 0, 0, 0)
         lv.addWidget(self.table)
         hint = QLabel("Fiber types are columns: double-click or type to edit, Enter commits, Escape "
-                      "cancels, Tab moves on. Select columns to choose the curves drawn.")
+                      "cancels, Tab moves on. 'Draw' above the plots chooses the fiber types drawn.")
         hint.setWordWrap(True)
         lv.addWidget(hint)
 
