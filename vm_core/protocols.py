@@ -148,13 +148,17 @@ def twitch(model, length=None, pulse: float = 0.02, start: float = 0.05, duratio
 
 
 def tetanus(model, frequency: float | None = None, activation: float = 1.0, length=None,
-            on: float = 0.1, off: float = 0.6, duration: float = 0.9, dt: float = 1e-3) -> ProtocolResult:
-    """Isometric tetanus from *on* to *off* s.
+            on: float = 0.1, off: float | None = None, duration: float = 0.9,
+            dt: float = 1e-3) -> ProtocolResult:
+    """Isometric tetanus from *on* to *off* s (default: 0.3 s before the end
+    of *duration*, so 0.6 s at the default 0.9 s; at least 50 ms on).
 
     For Intramuscular FES the stimulus runs at *frequency* pps (default 40)
     with *activation* of the PCSA recruited; the natural strategies take
     *activation* (their firing rate follows from it).
     """
+    if off is None:
+        off = max(on + 0.05, duration - 0.3)
     t = _time(duration, dt)
     lm = optimal_length(model) if length is None else float(length)
     gate = ((t >= on) & (t < off)).astype(float)
@@ -318,3 +322,107 @@ def run(model, protocol: str, **options) -> ProtocolResult:
     if protocol not in funcs:
         raise ValueError(f"unknown protocol {protocol!r}; choose one of {', '.join(funcs)}")
     return funcs[protocol](model, **options)
+
+
+# -- settings of a test response (the previews' controls) ---------------------------
+
+#: the settings each protocol takes, in :class:`ProtocolSettings`' names
+SETTINGS = {
+    "twitch": ("length", "frequency", "duration"),
+    "tetanus": ("activation", "length", "frequency", "duration"),
+    "activation-ramp": ("activation", "length", "frequency"),
+    "sine-activation": ("activation", "length", "frequency", "duration"),
+    "stretch": ("activation", "frequency"),
+    "shortening": ("activation", "frequency"),
+    "force-length": ("activation", "frequency"),
+    "force-velocity": ("activation", "frequency"),
+}
+
+#: length units of :class:`ProtocolSettings`: None means the optimal length
+LENGTH_UNITS = {None: "optimal (fascicle at L0)", "Lpath": "fraction of Lpath", "cm": "cm"}
+
+#: limits of the settings (inclusive), with their units
+SETTING_LIMITS = {"activation": (0.0, 1.0, ""), "frequency": (0.0, 1000.0, "pps"),
+                  "duration": (0.05, 60.0, "s")}
+
+
+@dataclass
+class ProtocolSettings:
+    """What the user sets for a test response; None keeps the protocol's default.
+
+    Attributes
+    ----------
+    activation : float or None
+        Activation (0..1): the level of a tetanus, the peak of a ramp or of
+        the sine, the activation of the length ramps and sweeps.
+    length : float or None
+        Musculotendon length of the isometric protocols, in *length_unit*.
+    length_unit : {"Lpath", "cm"} or None
+        "Lpath": a fraction of the muscle's Lpath; "cm": centimetres; None:
+        the optimal length (:func:`optimal_length`), *length* ignored.
+    frequency : float or None, pps
+        Stimulus rate (Intramuscular FES only; the natural strategies code
+        their rate from the activation).
+    duration : float or None, s
+        Length of the trace (twitch, sine) or of the recording around the
+        stimulus (tetanus: the stimulus ends 0.3 s before the end).
+    """
+
+    activation: float | None = None
+    length: float | None = None
+    length_unit: str | None = None
+    frequency: float | None = None
+    duration: float | None = None
+
+    def check(self) -> None:
+        """Refuse a value outside its limits (ValueError naming the setting)."""
+        for name, (lo, hi, unit) in SETTING_LIMITS.items():
+            v = getattr(self, name)
+            if v is None:
+                continue
+            if not (math.isfinite(v) and lo <= v <= hi):
+                u = f" {unit}" if unit else ""
+                raise ValueError(f"{name} {v:g}{u} is outside {lo:g}..{hi:g}{u}")
+        if self.length_unit not in LENGTH_UNITS:
+            raise ValueError(f"length unit {self.length_unit!r}: use one of Lpath, cm or none")
+        if self.length_unit is not None:
+            if self.length is None or not math.isfinite(self.length) or self.length <= 0:
+                raise ValueError(f"musculotendon length {self.length!r} {self.length_unit} must be > 0")
+
+    def length_m(self, model) -> float | None:
+        """The musculotendon length (m) these settings ask of *model*, or None
+        (the optimal length)."""
+        if self.length_unit is None:
+            return None
+        if self.length_unit == "Lpath":
+            return float(self.length) * float(model.spec.muscle["Lpath"]) / 100.0
+        return float(self.length) / 100.0
+
+    def options(self, protocol: str, model) -> dict:
+        """Keyword options of :func:`run` for *protocol* on *model*."""
+        self.check()
+        if protocol not in SETTINGS:
+            raise ValueError(f"unknown protocol {protocol!r}; choose one of {', '.join(SETTINGS)}")
+        takes = SETTINGS[protocol]
+        kw = {}
+        if "activation" in takes and self.activation is not None:
+            if protocol == "activation-ramp":
+                kw["peak"] = self.activation
+            elif protocol == "sine-activation":
+                kw["mean"] = kw["amplitude"] = self.activation / 2
+            else:
+                kw["activation"] = self.activation
+        if "length" in takes and self.length_m(model) is not None:
+            kw["length"] = self.length_m(model)
+        if "frequency" in takes and self.frequency is not None:
+            kw["frequency"] = self.frequency
+        if "duration" in takes and self.duration is not None:
+            kw["duration"] = self.duration
+        return kw
+
+
+def run_with_settings(model, protocol: str, settings: ProtocolSettings | None = None) -> ProtocolResult:
+    """Run *protocol* on *model* with the user's *settings* (see
+    :class:`ProtocolSettings`; settings a protocol does not take are ignored)."""
+    settings = settings or ProtocolSettings()
+    return run(model, protocol, **settings.options(protocol, model))

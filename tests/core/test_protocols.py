@@ -82,3 +82,30 @@ def test_sweeps_report_progress(models):
     seen = []
     P.force_length(models["natural-continuous"], lengths=[0.9, 1.0, 1.1], progress=seen.append)
     assert seen == pytest.approx([1 / 3, 2 / 3, 1.0])
+
+
+# -- the previews' settings (issue 11, item 14) ----------------------------------------
+def test_settings_set_length_activation_frequency_and_duration(models):
+    m = models["intramuscular-fes"]
+    lpath = m.spec.muscle["Lpath"]
+    s = P.ProtocolSettings(activation=0.5, length=0.9, length_unit="Lpath", frequency=20, duration=0.7)
+    r = P.run_with_settings(m, "tetanus", s)
+    assert r.time[-1] == pytest.approx(0.7)
+    np.testing.assert_allclose(r.length, 0.9 * lpath / 100)
+    assert r.activation.max() == pytest.approx(0.5) and np.all(r.frequency == 20)
+    assert r.activation[r.time > 0.41].max() == 0          # the stimulus ends 0.3 s before the end
+    cm = P.run_with_settings(m, "twitch", P.ProtocolSettings(length=0.9 * lpath, length_unit="cm"))
+    np.testing.assert_allclose(cm.length, 0.9 * lpath / 100)
+    # a protocol ignores what it does not take; the optimal length is the default
+    sweep = P.ProtocolSettings(length=3, length_unit="cm", duration=5).options("force-length", m)
+    assert sweep == {}
+    assert P.ProtocolSettings(activation=0.4).options("sine-activation", m) == {"mean": 0.2, "amplitude": 0.2}
+
+
+@pytest.mark.parametrize("bad, word", [(dict(activation=1.5), "activation"), (dict(duration=0), "duration"),
+                                       (dict(frequency=float("nan")), "frequency"),
+                                       (dict(length=-1, length_unit="cm"), "length"),
+                                       (dict(length=1, length_unit="mm"), "length unit")])
+def test_settings_refuse_values_outside_their_limits(models, bad, word):
+    with pytest.raises(ValueError, match=word):
+        P.run_with_settings(models["natural-continuous"], "tetanus", P.ProtocolSettings(**bad))

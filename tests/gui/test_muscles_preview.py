@@ -74,7 +74,8 @@ def test_preview_overlay_muscles_strategies_and_outputs(qtbot, tmp_path):
         w.preview.export()
         assert (tmp_path / f"p.{ext}").stat().st_size > 100
     head = (tmp_path / "p.csv").read_text().splitlines()[0]
-    assert head.startswith("Brachialis x,Brachialis y")
+    assert head.startswith("Brachialis: time (s),Brachialis: force (N)")
+    assert "Brachialis: activation \u2014 time (s),Brachialis: activation," in head
 
 
 def test_preview_limits_overlay_to_six_muscles(qtbot):

@@ -101,10 +101,13 @@ def _paint_scene(view, painter: QPainter, target: QRectF, source: QRectF) -> Non
     to_target *= QTransform.fromScale(target.width() / max(source.width(), 1e-9),
                                       target.height() / max(source.height(), 1e-9))
     to_target *= QTransform.fromTranslate(target.left(), target.top())
+    scene = view.scene()
+    if hasattr(scene, "prepareForPaint"):
+        scene.prepareForPaint()    # pyqtgraph updates ranges and view matrices just before painting
     view_clip = QPainterPath()
     view_clip.addRect(source)
     option = QStyleOptionGraphicsItem()
-    for item in view.scene().items(Qt.AscendingOrder):
+    for item in scene.items(Qt.AscendingOrder):
         if not item.isVisible() or item.flags() & QGraphicsItem.ItemHasNoContents:
             continue
         clip = _clip_of(item, view_clip)

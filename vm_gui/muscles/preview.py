@@ -17,15 +17,18 @@ from PySide6.QtWidgets import (QCheckBox, QComboBox, QHBoxLayout, QLabel, QPushB
 from PySide6.QtCore import Qt
 
 from vm_core.muscles import MuscleDatabase, RECRUITMENT
-from vm_gui.common.plotexport import EXPORT_FILTER, export_plot
+from vm_gui.common.plotexport import EXPORT_FILTER, export_csv, export_widget_png, export_widget_svg
 
 from . import preview_compute
+from .preview_settings import PreviewSettingsBar
 
 PALETTE = [(31, 119, 180), (214, 39, 40), (44, 160, 44), (148, 103, 189), (255, 127, 14),
            (23, 190, 207), (140, 86, 75), (227, 119, 194)]
 DASHES = [Qt.SolidLine, Qt.DashLine, Qt.DotLine, Qt.DashDotLine]
 MAX_MUSCLES = 6
 DEBOUNCE_MS = 10
+#: a computation taking longer than this says what it waits for
+SLOW_NOTICE_MS = 1000
 
 
 SI_UNITS = ("N", "s", "m")
@@ -35,11 +38,13 @@ def _label(plot, side, name, unit=""):
     """Axis label; SI prefixes (mN, ms) only for SI units, never for F0 or L0."""
     axis = plot.getPlotItem().getAxis(side)
     if unit in SI_UNITS:
-        axis.enableAutoSIPrefix(True)
         plot.setLabel(side, name, units=unit)
+        axis.enableAutoSIPrefix(True)
     else:
+        # no prefix ranges at all: the scale of a previous SI axis (x1000 for
+        # ms) is dropped too (enableAutoSIPrefix(False) alone keeps it)
+        plot.setLabel(side, f"{name} ({unit})" if unit else name, units=None, siPrefixEnableRanges=())
         axis.enableAutoSIPrefix(False)
-        plot.setLabel(side, f"{name} ({unit})" if unit else name, units=None)
 
 
 class _Signals(QObject):
@@ -93,6 +98,12 @@ class PreviewPanel(QWidget):
         self._timer.setInterval(DEBOUNCE_MS)
         self._timer.timeout.connect(self._start_job)
         self._closed = False
+        self.slow_notice_ms = SLOW_NOTICE_MS
+        self._notice_timer = QTimer(self)
+        self._notice_timer.setSingleShot(True)
+        self._notice_timer.timeout.connect(self._show_waiting)
+        self._started_at = 0.0
+        self.waiting_text = ""
 
         lay = QVBoxLayout(self)
         lay.setContentsMargins(0, 0, 0, 0)
@@ -121,12 +132,19 @@ class PreviewPanel(QWidget):
         bar.addWidget(self.show_outputs)
         bar.addStretch(1)
         self.status = QLabel("")
+        self.status.setMinimumWidth(130)
         bar.addWidget(self.status)
-        self.export_button = QPushButton("Export plot…")
-        self.export_button.setToolTip("Save the force plot as PNG, SVG or CSV")
+        self.export_button = QPushButton("Export plots…")
+        self.export_button.setToolTip("Save the preview's plots (force and additional outputs) as a PNG or "
+                                      "SVG picture, or their data as CSV")
         self.export_button.clicked.connect(self.export)
         bar.addWidget(self.export_button)
         lay.addLayout(bar)
+        self.settings_bar = PreviewSettingsBar(self)
+        self.settings_bar.changed.connect(self.request)
+        self.protocol.currentIndexChanged.connect(lambda _i: self._update_applicable())
+        self.strategy.currentIndexChanged.connect(lambda _i: self._update_applicable())
+        lay.addWidget(self.settings_bar)
 
         pg.setConfigOptions(antialias=True, background="w", foreground="k")
         self.plot = pg.PlotWidget()
@@ -146,6 +164,10 @@ class PreviewPanel(QWidget):
         self.split.setSizes([300, 120])
         self.extra.hide()
         lay.addWidget(self.split, 1)
+        self.waiting = pg.TextItem("", color=(60, 60, 60), anchor=(0.5, 0.5))
+        self.waiting.setZValue(100)
+        self.waiting.hide()
+        self._update_applicable()
 
     # ------------------------------------------------------------ jobs
     def strategies(self) -> list[str]:
@@ -171,7 +193,11 @@ class PreviewPanel(QWidget):
         snap.outputs = list(mdb.outputs)
         outputs = list(mdb.outputs) if self.show_outputs.isChecked() else []
         return {"db": snap, "names": [m.name for m in snap.muscles], "strategies": self.strategies(),
-                "protocol": self.protocol.currentData(), "outputs": outputs, "notes": notes}
+                "protocol": self.protocol.currentData(), "outputs": outputs, "notes": notes,
+                "settings": self.settings_bar.value()}
+
+    def _update_applicable(self):
+        self.settings_bar.applicable(self.protocol.currentData(), "intramuscular-fes" in self.strategies())
 
     def request(self, immediate: bool = False):
         """Schedule a recomputation (debounced)."""
@@ -186,6 +212,7 @@ class PreviewPanel(QWidget):
     def _start_job(self):
         if self._closed:
             return
+        self._update_applicable()
         job = self.make_job()
         self.generation += 1
         gen = self.generation
@@ -193,6 +220,8 @@ class PreviewPanel(QWidget):
             self._draw(gen, {"curves": [], "extra": [], "notes": ["select a named muscle to preview it"]})
             return
         self.status.setText("computing…")
+        self._started_at = time.monotonic()
+        self._notice_timer.start(self.slow_notice_ms)
         self.pool.clear()               # queued jobs not yet started are stale now
         self.pool.start(_Job(gen, job, self.compute_fn, self.signals, lambda: self.generation))
 
@@ -203,6 +232,31 @@ class PreviewPanel(QWidget):
             self.dropped += 1  # stale: a newer job is pending or drawn
             return
         self._draw(gen, result)
+
+    def _show_waiting(self):
+        """The computation takes long: say what it waits for (status and plot)."""
+        if self._closed or not self.busy():
+            return
+        first = self.drawn_generation == 0 or self.last_result is None or "curves" not in self.last_result
+        self.waiting_text = ("Computing preview… (the first preview after an install also waits for the "
+                             "simulator to be ready)" if first else "Computing preview…")
+        self.status.setText(self.waiting_text)
+        self.window.statusBar().showMessage(self.waiting_text, 0)
+        self.waiting.setText(self.waiting_text)
+        if self.waiting.scene() is None:
+            self.plot.addItem(self.waiting, ignoreBounds=True)
+        vb = self.plot.getPlotItem().getViewBox()
+        (x0, x1), (y0, y1) = vb.viewRange()
+        self.waiting.setPos((x0 + x1) / 2, (y0 + y1) / 2)
+        self.waiting.show()
+
+    def _hide_waiting(self):
+        self._notice_timer.stop()
+        if self.waiting_text:
+            self.waiting_text = ""
+            if self.window.statusBar().currentMessage().startswith("Computing preview"):
+                self.window.statusBar().clearMessage()
+        self.waiting.hide()
 
     def busy(self) -> bool:
         return self._timer.isActive() or self.drawn_generation < self.generation
@@ -220,6 +274,7 @@ class PreviewPanel(QWidget):
     def shutdown(self):
         self._closed = True
         self._timer.stop()
+        self._notice_timer.stop()
         self.pool.clear()
         self.pool.waitForDone(30000)
 
@@ -227,6 +282,9 @@ class PreviewPanel(QWidget):
     def _draw(self, gen: int, result: dict):
         self.drawn_generation = gen
         self.last_result = result
+        self._hide_waiting()
+        if self.waiting.scene() is not None:
+            self.plot.removeItem(self.waiting)
         self.plot.clear()
         self.extra.clear()
         if self.legend is not None:
@@ -266,23 +324,53 @@ class PreviewPanel(QWidget):
             self.extra.plot(c["x"], c["y"], pen=pg.mkPen(color=colour(c), width=1.5, style=style),
                             name=kind if first else None)
         self.extra.setVisible(bool(result.get("extra")))
+        sizes = self.split.sizes()
+        if self.extra.isVisible() and len(sizes) == 2 and sizes[1] < 40 < sum(sizes):
+            total = sum(sizes)     # hidden when the splitter was laid out: give it its share back
+            self.split.setSizes([total - total * 2 // 7, total * 2 // 7])
         notes = result.get("notes", [])
         secs = result.get("seconds")
         txt = f"computed in {secs * 1000:.0f} ms" if secs is not None else ""
         self.status.setText("; ".join([*notes[:1], txt]).strip("; "))
         self.status.setToolTip("\n".join(notes))
 
-    def export(self):
-        p = self.window.prompts.save_file("Export preview plot", EXPORT_FILTER,
-                                          "preview.png")
+    def csv_columns(self):
+        """(curves [(name, x, y)], header) of every drawn preview curve, the
+        column titles with their units."""
+        r = self.last_result or {}
+        if "curves" not in r:
+            return [], []
+        xname, xunit = r.get("xlabel", ("Time", "s"))
+        yname, yunit = r.get("ylabel", ("Force", "N"))
+        curves, header = [], []
+        for c in r["curves"]:
+            curves.append((c["label"], c["x"], c["y"]))
+            header += [f"{c['label']}: {xname.lower()} ({xunit})", f"{c['label']}: {yname.lower()} ({yunit})"]
+        for c in r.get("extra", []):
+            curves.append((c["label"], c["x"], c["y"]))
+            header += [f"{c['label']} \u2014 {xname.lower()} ({xunit})", c["label"]]
+        return curves, header
+
+    def export(self, path=None):
+        """Export every plot of the preview (force and additional outputs):
+        .png or .svg (the plots only), .csv (their data, headers with units)."""
+        p = path or self.window.prompts.save_file("Export preview plots", EXPORT_FILTER, "preview.png")
         if not p:
             return None
         if not p.lower().endswith((".png", ".svg", ".csv")):
             p += ".png"
         try:
-            export_plot(self.plot, p)
+            if p.lower().endswith(".csv"):
+                curves, header = self.csv_columns()
+                if not curves:
+                    raise ValueError("the preview shows no curve to export")
+                export_csv(curves, p, header=header)
+            elif p.lower().endswith(".svg"):
+                export_widget_svg(self.split, p, title="Virtual Muscle preview")
+            else:
+                export_widget_png(self.split, p)
         except (OSError, ValueError) as e:
-            self.window.prompts.error("Cannot export the plot", str(e))
+            self.window.prompts.error("Cannot export the plots", str(e))
             return None
-        self.window.statusBar().showMessage(f"Plot written to {p}", 8000)
+        self.window.statusBar().showMessage(f"Plots written to {p}", 8000)
         return p

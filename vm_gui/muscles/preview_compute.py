@@ -77,7 +77,9 @@ def compute(job: dict) -> dict:
     for name in job["names"]:
         for strat in job["strategies"]:
             model = build(db, name, recruitment=strat, outputs=job["outputs"])
-            res = protocols.run(model, key)
+            settings = job.get("settings")
+            res = protocols.run_with_settings(model, key, settings) if settings is not None \
+                else protocols.run(model, key)
             for w in list(model.spec.warnings) + list(res.warnings):
                 if w not in notes:
                     notes.append(str(w))
