@@ -270,14 +270,36 @@ def test_paste_between_databases_matches_fiber_types_by_name(qtbot, tmp_path, wi
     other.act_paste.trigger()
     assert other.mdb.names()[1] == "Brachialis (2)"
     assert other.mdb.muscles[1].alloc["S"].units == pytest.approx(win.mdb.muscles[0].alloc["S"].units)
-    # a muscle using SS cannot go into a database without SS: refused, named
+
+
+
+def test_paste_into_differently_named_fiber_types_offers_the_mapping(qtbot, tmp_path, win):
+    """Issue 11 item 11: a muscle using SS pasted into a database without SS
+    asks what to use instead, as Open does (cancel pastes nothing)."""
+    other = make_window(qtbot, vm_core.load(shipped.path(shipped.SAMPLE_MUSCLES)), compute=fake_compute)
+    p = _renamed_human(tmp_path, "SS", "VerySlow")
+    other.prompts.add(str(p), "VerySlow")
+    other.act_select_ft.trigger()
+    soleus = win.mdb["Soleus"]
     win.select_rows([win.mdb.index("Soleus")])
     win.act_copy.trigger()
     other.set_clipboard(win.clipboard, "sample")
     n = len(other.mdb.muscles)
+    other.prompts.add(None)                       # cancel the mapping question
     other.act_paste.trigger()
     assert len(other.mdb.muscles) == n
-    assert any("SS" in t for k, _ti, t in other.prompts.messages if k == "error")
+    kind, _title, text = other.prompts.asked[-1]
+    assert kind == "item" and "'SS'" in text
+    other.prompts.add("VerySlow")
+    other.select_rows([0])
+    other.act_paste.trigger()
+    assert len(other.mdb.muscles) == n + 1
+    pasted = other.mdb.muscles[1]
+    assert pasted.name == "Soleus (2)"
+    assert pasted.allocation("VerySlow").fraction == pytest.approx(soleus.allocation("SS").fraction)
+    assert pasted.allocation("VerySlow").n_units == soleus.allocation("SS").n_units
+    other.act_undo.trigger()
+    assert len(other.mdb.muscles) == n
 
 
 def test_import_muscle_into_clipboard(reference_dir, win):

@@ -6,9 +6,15 @@ import os
 import sys
 
 
-def parse_args(prog: str, description: str, argv=None):
+def parse_args(prog: str, description: str, argv=None, fiber_types: bool = False):
+    """The apps' arguments: FILE, --screenshot PNG, and (vm-muscles)
+    --fiber-types FILE, which the core's missing-file message suggests."""
     p = argparse.ArgumentParser(prog=prog, description=description)
     p.add_argument("file", nargs="?", help="database to open (.json or original .mat)")
+    if fiber_types:
+        p.add_argument("--fiber-types", metavar="FILE",
+                       help="fiber-type database for FILE (overrides the one it names); without FILE, a new "
+                            "muscle database on it")
     p.add_argument("--screenshot", metavar="PNG",
                    help="render the main window offscreen, save it as PNG and exit")
     return p.parse_args(argv)

@@ -20,7 +20,8 @@ import os
 
 from PySide6.QtCore import Qt
 from PySide6.QtGui import QAction, QKeySequence, QUndoStack
-from PySide6.QtWidgets import QAbstractItemView, QApplication, QLineEdit, QMainWindow, QWidget
+from PySide6.QtWidgets import (QAbstractItemDelegate, QAbstractItemView, QApplication, QLineEdit,
+                               QMainWindow, QWidget)
 
 from vm_core import shipped
 from vm_core.document import Document
@@ -40,28 +41,18 @@ def action_name(text: str) -> str:
     return "action_" + "".join(c if c.isalnum() else "_" for c in t).strip("_").replace("__", "_")
 
 
-def commit_pending_edit() -> bool:
-    """Commit the editor the user is typing in (a table cell, a line edit), as
-    Enter would.  True when something was committed."""
-    w = QApplication.focusWidget()
-    if w is None:
+def commit_view_editor(view: QAbstractItemView) -> bool:
+    """Commit and close the cell editor open in *view*, as Enter would."""
+    if view.state() != QAbstractItemView.EditingState:
         return False
-    v = w.parent()
-    while v is not None and not isinstance(v, QAbstractItemView):
-        v = v.parent()
-    if isinstance(v, QAbstractItemView) and v.state() == QAbstractItemView.EditingState:
-        editor = w
-        while editor.parent() is not None and editor.parent() is not v.viewport():
-            editor = editor.parent()
-        delegate = v.itemDelegateForIndex(v.currentIndex()) or v.itemDelegate()
-        delegate.commitData.emit(editor)
-        delegate.closeEditor.emit(editor, delegate.EndEditHint.NoHint)
-        return True
-    if isinstance(w, QLineEdit) and w.isModified():
-        w.setModified(False)
-        w.editingFinished.emit()
-        return True
-    return False
+    index = view.currentIndex()
+    editor = view.indexWidget(index)
+    if editor is None:
+        return False
+    delegate = view.itemDelegateForIndex(index) or view.itemDelegate()
+    delegate.commitData.emit(editor)
+    delegate.closeEditor.emit(editor, QAbstractItemDelegate.EndEditHint.NoHint)
+    return True
 
 
 class DocumentWindow(QMainWindow):
@@ -82,6 +73,8 @@ class DocumentWindow(QMainWindow):
         self.undo_stack.cleanChanged.connect(self.update_title)
         self.undo_stack.indexChanged.connect(self._stack_moved)
         self.secondary_windows: list[QWidget] = []
+        #: line edits whose text is an edit of the database (committed by every action)
+        self.committing_line_edits: list[QLineEdit] = []
 
     # ------------------------------------------------------------ the database
     @property
@@ -160,8 +153,23 @@ class DocumentWindow(QMainWindow):
             menu.addAction(a)
         return a
 
+    def commit_pending_edit(self) -> bool:
+        """Commit what the user is typing (a cell of any of this app's windows,
+        a field such as the sarcomere length), as Enter would, before an
+        action uses the database.  True when something was committed."""
+        done = False
+        for w in [self, *self.secondary_windows]:
+            for v in w.findChildren(QAbstractItemView):
+                done = commit_view_editor(v) or done
+        for e in self.committing_line_edits:
+            if e.isModified():
+                e.setModified(False)
+                e.editingFinished.emit()
+                done = True
+        return done
+
     def _triggered(self, slot) -> None:
-        commit_pending_edit()
+        self.commit_pending_edit()
         slot()
 
     def build_file_menu(self, extra=None):
@@ -203,8 +211,8 @@ class DocumentWindow(QMainWindow):
             # commit a cell being typed before undoing (the commit is then what is undone)
             a.triggered.disconnect()
             menu.addAction(a)
-        self.act_undo.triggered.connect(lambda _c=False: (commit_pending_edit(), self.undo_stack.undo()))
-        self.act_redo.triggered.connect(lambda _c=False: (commit_pending_edit(), self.undo_stack.redo()))
+        self.act_undo.triggered.connect(lambda _c=False: (self.commit_pending_edit(), self.undo_stack.undo()))
+        self.act_redo.triggered.connect(lambda _c=False: (self.commit_pending_edit(), self.undo_stack.redo()))
         self._stack_moved()
 
     def shared_actions(self) -> list[QAction]:
@@ -247,7 +255,7 @@ class DocumentWindow(QMainWindow):
     # ------------------------------------------------------------------ files
     def maybe_save(self) -> bool:
         """Ask about unsaved changes; True when it is fine to go on."""
-        commit_pending_edit()
+        self.commit_pending_edit()
         if not self.is_modified():
             return True
         answer = self.prompts.unsaved_changes(self.display_name())
@@ -297,13 +305,13 @@ class DocumentWindow(QMainWindow):
         return True
 
     def file_save(self) -> bool:
-        commit_pending_edit()
+        self.commit_pending_edit()
         if not self.db.path or shipped.is_shipped(self.db.path):
             return self.file_save_as()
         return self.save_to(self.db.path)
 
     def file_save_as(self) -> bool:
-        commit_pending_edit()
+        self.commit_pending_edit()
         suggested = self.db.path or os.path.join(os.getcwd(), self.SAVE_SUGGESTION)
         path = self.prompts.save_file(f"Save {self.KIND} as", suggested=suggested)
         return bool(path) and self.save_to(path)

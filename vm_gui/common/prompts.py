@@ -66,6 +66,11 @@ class PromptService:
         value, ok = QInputDialog.getText(self.parent, title, label, text=default)
         return value if ok else None
 
+    def multiline_text(self, title: str, label: str, default: str = "") -> str | None:
+        """Several lines of text (comments); None when cancelled."""
+        value, ok = QInputDialog.getMultiLineText(self.parent, title, label, default)
+        return value if ok else None
+
     def open_file(self, title: str, filters: str = DB_FILTER, folder: str = "") -> str | None:
         path, _ = QFileDialog.getOpenFileName(self.parent, title, folder, filters)
         return path or None
@@ -144,6 +149,9 @@ class ScriptedPrompts(PromptService):
     def text(self, title, label, default=""):
         return self._next("text", title, label)
 
+    def multiline_text(self, title, label, default=""):
+        return self._next("multiline_text", title, label)
+
     def open_file(self, title, filters=DB_FILTER, folder=""):
         a = self._next("open_file", title, "")
         return None if a is None else str(a)
@@ -163,3 +171,53 @@ class ScriptedPrompts(PromptService):
 
     def error(self, title, text):
         self.messages.append(("error", title, text))
+
+
+class BatchPrompts(PromptService):
+    """Prompts for ``--screenshot``: nothing waits for a user.  Questions take
+    their default (a choice or a file: cancelled), unsaved changes are
+    discarded, messages go to stderr prefixed with *app*."""
+
+    def __init__(self, app: str, parent=None):
+        super().__init__(parent)
+        self.app = app
+
+    def _say(self, title, text):
+        import sys
+        print(f"{self.app}: {title}: {text}", file=sys.stderr)
+
+    def question(self, title, text, default=True):
+        self._say(title, text)
+        return default
+
+    def choice(self, title, text, options, default=0):
+        self._say(title, text)
+        return None
+
+    def item(self, title, label, items, current=0):
+        self._say(title, label)
+        return None
+
+    def text(self, title, label, default=""):
+        return None
+
+    def multiline_text(self, title, label, default=""):
+        return None
+
+    def open_file(self, *a, **k):
+        return None
+
+    def save_file(self, *a, **k):
+        return None
+
+    def unsaved_changes(self, name):
+        return "discard"
+
+    def info(self, title, text):
+        self._say(title, text)
+
+    def warning(self, title, text):
+        self._say(title, text)
+
+    def error(self, title, text):
+        self._say(title, text)

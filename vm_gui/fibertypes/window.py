@@ -96,6 +96,7 @@ class FiberTypesWindow(FileActions, ClipboardActions, DocumentWindow):
         self.general_window = None
         self.help_windows = {}
         self._build_central()
+        self.committing_line_edits.append(self.sarcomere_edit)
         self.build_menus()
         self.statusBar().showMessage("Ready")
         self.resize(1400, 900)

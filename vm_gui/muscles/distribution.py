@@ -254,7 +254,11 @@ class ManualDistributionDialog(QDialog):
             self.setWindowTitle(self._title())
 
     def _stack_moved(self, *_):
-        s = self.window.undo_stack
+        try:
+            s = self.window.undo_stack
+            s.count()
+        except RuntimeError:          # the main window is being deleted
+            return
         for b, can, text, verb in ((self.undo_button, s.canUndo(), s.undoText(), "Undo"),
                                    (self.redo_button, s.canRedo(), s.redoText(), "Redo")):
             b.setEnabled(can)

@@ -10,6 +10,7 @@ import sys
 from PySide6.QtCore import Qt
 
 from vm_core import commands as C
+from vm_core.errors import VMError
 from vm_gui.common.prompts import DB_FILTER
 
 
@@ -47,14 +48,37 @@ class EditActions:
         if not self.clipboard:
             self.statusBar().showMessage("The clipboard is empty", 5000)
             return
+        muscles = self.map_pasted_fiber_types(self.clipboard)
+        if muscles is None:
+            return
         r = self.current_row()
         at = None if r is None else r + 1
-        cmd = C.PasteMuscles(self.mdb, self.clipboard, at)
+        cmd = C.PasteMuscles(self.mdb, muscles, at)
         err = self.run(cmd)
         if err is not None:
             self.prompts.error("Cannot paste", err)
             return
         self.select_rows(cmd.new_indices)
+
+    def map_pasted_fiber_types(self, muscles):
+        """Copies of *muscles* on this database's fiber types: when they use
+        fiber types it lacks, the mapping question that Open asks (SPEC 2.3)
+        and the core's re-apportioning; None when cancelled or impossible."""
+        from vm_core.fibertypes import FiberTypeDatabase
+        from vm_core.muscles import MuscleDatabase
+        incoming = MuscleDatabase(FiberTypeDatabase(), [m.copy() for m in muscles])
+        here = self.mdb.fiber_type_db
+        if not any(n not in here for n in incoming.used_names()):
+            return incoming.muscles
+        mapping = self.ask_mapping(incoming, here, "This muscle database's fiber-type database")
+        if mapping is None:
+            return None
+        try:
+            incoming.change_fiber_type_db(here, mapping, self.mdb.fiber_type_path)
+        except VMError as e:
+            self.prompts.error("Cannot paste", str(e))
+            return None
+        return incoming.muscles
 
     def add_muscle(self):
         r = self.current_row()
@@ -78,8 +102,8 @@ class EditActions:
         return False
 
     def edit_comments(self):
-        text = self.prompts.text("Database comments", "Comments stored with the muscle database:",
-                                 self.mdb.comments)
+        text = self.prompts.multiline_text("Database comments", "Comments stored with the muscle database:",
+                                           self.mdb.comments)
         if text is None or text == self.mdb.comments:
             return False
         return self.run(C.SetDatabaseComment(self.mdb, text)) is None

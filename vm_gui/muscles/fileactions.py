@@ -50,18 +50,54 @@ class FileActions:
         return shipped.open_untitled(shipped.SAMPLE_MUSCLES)
 
     def load_database(self, path):
-        return self.load_muscle_file(path)
+        return self.load_muscle_file(path, getattr(self, "_forced_fiber_types", None))
+
+    def open_path(self, path, ask: bool = True, fiber_types=None) -> bool:
+        """Open muscle database *path*; with *fiber_types* (a file), on that
+        fiber-type database instead of the one it names (``--fiber-types``)."""
+        self._forced_fiber_types = fiber_types
+        try:
+            return super().open_path(path, ask)
+        finally:
+            self._forced_fiber_types = None
+
+    def _read_fiber_types(self, path):
+        """The fiber-type database in *path*, or None (reported)."""
+        try:
+            ftdb = vm_core.load(path)
+        except (VMError, OSError) as e:
+            self.prompts.error("Cannot open the fiber-type database", str(e))
+            return None
+        if not isinstance(ftdb, vm_core.FiberTypeDatabase):
+            self.prompts.error("Not a fiber-type database", f"{path} is not a fiber-type database")
+            return None
+        return ftdb
+
+    def new_on_fiber_types(self, path) -> bool:
+        """A new, empty muscle database on fiber-type database *path*."""
+        ftdb = self._read_fiber_types(path)
+        if ftdb is None:
+            return False
+        self.set_database(MuscleDatabase(ftdb, [], fiber_type_path=str(ftdb.path or path)))
+        return True
 
     def open_path_checked(self, path):
         """Open Recent (the name this had before the common document window)."""
         return self.open_recent(path)
 
-    def load_muscle_file(self, path) -> MuscleDatabase | None:
+    def load_muscle_file(self, path, fiber_types=None) -> MuscleDatabase | None:
         """Load *path*, asking for its fiber-type file and a name mapping when
-        needed (SPEC 2.3).  None when cancelled or unreadable (reported)."""
+        needed (SPEC 2.3); *fiber_types* (a file) overrides the one it names.
+        None when cancelled or unreadable (reported)."""
         try:
             try:
-                mdb = vm_core.load(path)
+                if fiber_types:
+                    forced = self._read_fiber_types(fiber_types)
+                    if forced is None:
+                        return None
+                    mdb = vm_core.load(path, fiber_types=forced)
+                else:
+                    mdb = vm_core.load(path)
             except FiberTypeFileNotFound as e:
                 self.prompts.warning("Fiber-type database not found", str(e) + "\nPlease choose it.")
                 ft = self.prompts.open_file("Find the fiber-type database", DB_FILTER,
@@ -91,7 +127,7 @@ class FileActions:
             return None
         return mdb
 
-    def ask_mapping(self, mdb: MuscleDatabase, new_db) -> dict | None:
+    def ask_mapping(self, mdb: MuscleDatabase, new_db, where: str = "The new fiber-type database") -> dict | None:
         """Map each used fiber type that *new_db* lacks; {} when none is
         missing, None when cancelled or impossible (reported)."""
         try:
@@ -103,7 +139,7 @@ class FileActions:
         free = list(available)
         for n in missing:
             ans = self.prompts.item("Match fiber types",
-                                    f"The new fiber-type database has no fiber type {n!r}. Use instead:", free)
+                                    f"{where} has no fiber type {n!r}. Use instead:", free)
             if ans is None:
                 return None
             mapping[n] = ans
