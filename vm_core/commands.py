@@ -75,6 +75,11 @@ class Command:
             self.message = result
         self._before = before
         self._after = self._snapshot()
+        self._relabel()
+
+    def _relabel(self) -> None:
+        """After the first application: say what was stored (e.g. V0.5 -1 for
+        an entry of 1, the default L0T for an empty entry).  Subclasses override."""
 
     def undo(self) -> None:
         if self._before is None:
@@ -158,6 +163,11 @@ class SetFiberField(Command):
     def _do(self):
         self.db.fiber_types[self.index].set(self.attr, self.value)
 
+    def _relabel(self):
+        stored = getattr(self.db.fiber_types[self.index], self.attr)
+        self.label = (f"Set {FIELD_LABELS.get(self.attr, self.attr)} of {_ft_name(self.db, self.index)} to "
+                      f"{_fmt(stored, FIELD_UNITS.get(self.attr, ''))}")
+
 
 class SetV05(Command):
     """Change V0.5 with its rescaling rule (SPEC 1.3)."""
@@ -170,6 +180,11 @@ class SetV05(Command):
 
     def _do(self):
         self.db.fiber_types[self.index].set_v05(self.value, scale_f05=self.scale_f05)
+
+    def _relabel(self):
+        extra = ", scaling f0.5 and Tf1..Tf4" if self.scale_f05 else ""
+        stored = self.db.fiber_types[self.index].v05
+        self.label = f"Set V0.5 of {_ft_name(self.db, self.index)} to {_fmt(stored, 'L0/s')}{extra}"
 
 
 class SetF05(Command):
@@ -196,6 +211,12 @@ class SetGeneralParameter(Command):
 
     def _do(self):
         self.db.general.set(self.attr, self.value)
+
+    def _relabel(self):
+        from .fibertypes import GENERAL_DESCRIPTIONS
+        what = GENERAL_DESCRIPTIONS.get(self.attr, self.attr)
+        self.label = (f"Set {what} ({self.attr}) to "
+                      f"{_fmt(getattr(self.db.general, self.attr), GENERAL_UNITS.get(self.attr, ''))}")
 
 
 class SetSarcomereLength(Command):
@@ -237,10 +258,10 @@ class AddFiberType(Command):
 
 
 class RemoveFiberType(Command):
-    def __init__(self, db: FiberTypeDatabase, index: int):
+    def __init__(self, db: FiberTypeDatabase, index: int, verb: str = "Delete"):
         super().__init__(db)
         self.index = index
-        self.label = f"Delete fiber type {_ft_name(db, index)}"
+        self.label = f"{verb} fiber type {_ft_name(db, index)}"
 
     def _do(self):
         del self.db.fiber_types[self.index]
@@ -298,11 +319,20 @@ class SetMuscleField(Command):
     def __init__(self, mdb: MuscleDatabase, i: int, attr: str, value):
         super().__init__(mdb)
         self.i, self.attr, self.value = i, attr, value
+        self.old_name = mdb.muscles[i].name
         self.label = (f"Set {MUSCLE_LABELS.get(attr, attr)} of {_m_name(mdb, i)} to "
                       f"{_fmt(value, MUSCLE_UNITS.get(attr, ''))}")
 
     def _do(self):
         self.db.set_muscle_field(self.i, self.attr, self.value)
+
+    def _relabel(self):
+        stored = getattr(self.db.muscles[self.i], self.attr)
+        if self.attr == "name":
+            self.label = f"Rename {self.old_name or f'row {self.i + 1}'} to {stored or '(no name)'}"
+            return
+        self.label = (f"Set {MUSCLE_LABELS.get(self.attr, self.attr)} of {_m_name(self.db, self.i)} to "
+                      f"{_fmt(stored, MUSCLE_UNITS.get(self.attr, ''))}")
 
 
 class SetAllocation(Command):
@@ -353,11 +383,11 @@ class AddMuscle(Command):
 
 
 class RemoveMuscles(Command):
-    def __init__(self, mdb: MuscleDatabase, indices):
+    def __init__(self, mdb: MuscleDatabase, indices, verb: str = "Delete"):
         super().__init__(mdb)
         self.indices = sorted(set(indices))
         names = ", ".join(_m_name(mdb, i) for i in self.indices)
-        self.label = f"Delete muscle {names}" if len(self.indices) == 1 else f"Delete muscles {names}"
+        self.label = f"{verb} muscle {names}" if len(self.indices) == 1 else f"{verb} muscles {names}"
 
     def _do(self):
         for i in reversed(self.indices):

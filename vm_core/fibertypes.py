@@ -90,7 +90,7 @@ GENERAL_FIELDS: list[tuple[str, str, str, str, float]] = [
     ("viscosity", "Viscosity", "F0 s/L0", "viscosity eta", 0.01),
     ("c1", "c1", "", "PE1 scale", 23.0),
     ("k1", "k1", "", "PE1 curvature", 0.046),
-    ("Lr1", "Lr1", "L0", "PE1 rest length (of Lmax)", 1.17),
+    ("Lr1", "Lr1", "Lmax", "PE1 rest length (of Lmax)", 1.17),
     ("c2", "c2", "", "PE2 scale", -0.02),
     ("k2", "k2", "", "PE2 curvature", -18.7),
     ("Lr2", "Lr2", "L0", "PE2 rest length", 0.79),
@@ -223,7 +223,7 @@ class FiberType:
         ``cV1`` recomputes ``v05``.
         """
         if attr == "name":
-            self.name = "" if value is None else str(value)
+            self.name = "" if value is None else str(value).strip()   # spaces alone are no name
             return
         if attr == "comments":
             self.comments = "" if value is None else str(value)

@@ -197,7 +197,7 @@ def derived(muscle: Muscle, general: GeneralParameters) -> Derived:
 def check_muscle_entry(muscle: Muscle, attr: str, value):
     """Entry rules of SPEC 2.2 for the muscle fields; returns the clean value."""
     if attr == "name":
-        return "" if value is None else str(value)
+        return "" if value is None else str(value).strip()   # spaces alone are no name
     label = MUSCLE_LABELS.get(attr, attr)
     if attr == "L0T" and (value is None or (isinstance(value, str) and not value.strip())):
         return 0.1
@@ -561,7 +561,8 @@ class MuscleDatabase(NamedCollection):
         available = [n for n in new_db.ranked_names() if n not in used]
         if len(missing) > len(available):
             raise MappingError(
-                f"the new fiber-type database has {len(available)} fiber types free for the "
+                f"the new fiber-type database has {len(available)} fiber type{'s' if len(available) != 1 else ''} "
+                f"free for the "
                 f"{len(missing)} used types it lacks ({', '.join(missing)}); the old database is kept")
         return missing, available
 

@@ -3,14 +3,17 @@ from __future__ import annotations
 
 
 def unique_name(base: str, taken) -> str:
-    """*base*, or "base (2)", "base (3)" ... the first not in *taken*."""
+    """*base*, or "base (2)", "base (3)" ... the first not in *taken*; a copy
+    of "S (2)" is "S (3)", not "S (2) (2)"."""
+    import re
     taken = set(taken)
     if base not in taken:
         return base
-    i = 2
-    while f"{base} ({i})" in taken:
+    m = re.fullmatch(r"(.*\S) \((\d+)\)", base)
+    root, i = (m.group(1), int(m.group(2)) + 1) if m else (base, 2)
+    while f"{root} ({i})" in taken:
         i += 1
-    return f"{base} ({i})"
+    return f"{root} ({i})"
 
 
 def duplicate_names(names) -> list[str]:

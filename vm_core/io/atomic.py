@@ -13,13 +13,20 @@ def atomic_path(path):
     *path* (``os.replace``), on error it is removed and *path* is untouched."""
     path = Path(path)
     folder = path.parent if str(path.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix + ".tmp", dir=folder)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix + ".tmp", dir=folder)
+    except OSError as e:
+        # name the destination the user chose, not the temporary file
+        raise type(e)(e.errno, f"cannot write {path}: {e.strerror}") from e
     os.close(fd)
     try:
         yield tmp
         with open(tmp, "rb+") as f:
             os.fsync(f.fileno())
-        os.replace(tmp, path)
+        try:
+            os.replace(tmp, path)
+        except OSError as e:
+            raise type(e)(e.errno, f"cannot write {path}: {e.strerror}") from e
     except BaseException:
         try:
             os.unlink(tmp)

@@ -55,7 +55,7 @@ class ClipboardActions:
             return
         ft = self.db.fiber_types[i]
         self.clipboard = Clipboard(ft.copy(), self.db.general.sarcomere_length, ft.name or "(unnamed)")
-        self.run(C.RemoveFiberType(self.db, i))
+        self.run(C.RemoveFiberType(self.db, i, verb="Cut"))
 
     def paste_fiber_type(self) -> None:
         if self.clipboard is None:

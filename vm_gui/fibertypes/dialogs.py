@@ -167,6 +167,8 @@ class GeneralParametersWindow(SecondaryWindow):
         self.setObjectName("general_window")
         self.model = GeneralModel(main, self)
         self.table = _table(self.model, "general_table")
+        from .window import CommentsDelegate
+        self.table.setItemDelegate(CommentsDelegate(self.model, self.table))   # comments: several lines
         self.table.horizontalHeader().setSectionResizeMode(0, QHeaderView.ResizeToContents)
         self.help_button = QPushButton("Help")
         self.help_button.setObjectName("general_help")

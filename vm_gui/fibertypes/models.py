@@ -141,12 +141,6 @@ class FiberTypeTableModel(_MarkingModel):
     def db(self):
         return self.controller.db
 
-    def changed(self, changes) -> None:
-        last = self.rowCount() - 1
-        for c in changes:
-            if c.kind == "changed" and c.collection == "fiber_types" and c.index is not None:
-                self.dataChanged.emit(self.index(0, c.index), self.index(last, c.index))
-                self.headerDataChanged.emit(Qt.Horizontal, c.index, c.index)
 
     def rowCount(self, parent=QModelIndex()):
         return 0 if parent.isValid() else len(self.FIELDS)
@@ -160,6 +154,20 @@ class FiberTypeTableModel(_MarkingModel):
     def row_of(self, attr: str) -> int:
         return self.FIELDS.index(attr)
 
+    def duplicate(self, col: int) -> bool:
+        """Column *col*'s name is used by another column (marked while typing, not only at save)."""
+        name = self.db.fiber_types[col].name
+        return bool(name) and sum(1 for ft in self.db.fiber_types if ft.name == name) > 1
+
+    def changed(self, changes) -> None:
+        if any("name" in c.fields for c in changes):      # duplicates may have appeared or gone
+            return self.refresh()
+        last = self.rowCount() - 1
+        for c in changes:
+            if c.kind == "changed" and c.collection == "fiber_types" and c.index is not None:
+                self.dataChanged.emit(self.index(0, c.index), self.index(last, c.index))
+                self.headerDataChanged.emit(Qt.Horizontal, c.index, c.index)
+
     def data(self, index, role=Qt.DisplayRole):
         if not index.isValid():
             return None
@@ -170,6 +178,9 @@ class FiberTypeTableModel(_MarkingModel):
         marked = self._mark_roles(r, c, role)
         if marked is not None:
             return marked
+        if a == "name" and role in (Qt.BackgroundRole, Qt.ToolTipRole) and self.duplicate(c):
+            return REFUSED_BRUSH if role == Qt.BackgroundRole else (
+                f"Another fiber type is called {value!r}: rename one (names must be unique to save)")
         if role == Qt.DisplayRole:
             if a == "comments":
                 return value.replace("\n", " \u23ce ")
@@ -359,6 +370,9 @@ class GeneralModel(_ParameterTableModel):
 
     def row_of(self, attr: str) -> int:
         return self.attrs.index(attr)
+
+    def attr(self, row: int) -> str:
+        return self.attrs[row]
 
     def data(self, index, role=Qt.DisplayRole):
         if not index.isValid():

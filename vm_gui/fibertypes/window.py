@@ -295,14 +295,16 @@ class FiberTypesWindow(FileActions, ClipboardActions, DocumentWindow):
             return self.run(C.SetV05(self.db, col, value, scale_f05=scale_f05))
         if attr == "f05":
             try:
-                check_entry(ft, "f05", value)
+                new = check_entry(ft, "f05", value)
             except ValidationError as e:
                 return self.refuse(str(e))
+            if new == ft.f05:
+                return None
             scale = "none"
             if ft.f05 != 0:
                 if self.prompts.question(
                         "Rescale rise and fall times?",
-                        f"f0.5 of {ft.label} changes from {fmt(ft.f05)} pps.\n\nRescale the rise and "
+                        f"f0.5 of {ft.label} changes from {fmt(ft.f05)} to {fmt(new)} pps.\n\nRescale the rise and "
                         "fall times Tf1..Tf4 in proportion?", default=True):
                     scale = "time-constants"
                     if self.prompts.question(

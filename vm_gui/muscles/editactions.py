@@ -42,7 +42,7 @@ class EditActions:
         if not rows:
             return
         self.copy_muscles()
-        self.run(C.RemoveMuscles(self.mdb, rows))
+        self.run(C.RemoveMuscles(self.mdb, rows, verb="Cut"))
 
     def paste_muscles(self):
         if not self.clipboard:

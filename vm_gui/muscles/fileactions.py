@@ -158,6 +158,10 @@ class FileActions:
         if not isinstance(ftdb, vm_core.FiberTypeDatabase):
             self.prompts.error("Not a fiber-type database", f"{p} is a muscle database")
             return False
+        old = self.mdb.fiber_type_db
+        if ftdb == old and os.path.abspath(str(ftdb.path or p)) == os.path.abspath(str(old.path or "")):
+            self.statusBar().showMessage(f"{p} is unchanged: nothing to reload", 8000)
+            return True
         mapping = self.ask_mapping(self.mdb, ftdb)
         if mapping is None:
             return False

@@ -10,6 +10,7 @@ from __future__ import annotations
 from PySide6.QtCore import QAbstractTableModel, QModelIndex, Qt
 from PySide6.QtGui import QBrush, QColor, QFont
 
+from vm_core.errors import VMError
 from vm_core.muscles import MUSCLE_DESCRIPTIONS, MUSCLE_FIELDS, MUSCLE_UNITS
 
 #: (key, header, tooltip) of the derived, read-only columns
@@ -178,12 +179,16 @@ class MuscleTableModel(QAbstractTableModel):
                 return QBrush(DERIVED_BG)
             if key == "name" and not self.db.muscles[row].name:
                 return QBrush(UNNAMED_BG)
+            if key == "name" and self.duplicate_name(row):
+                return QBrush(INVALID)
             return None
         if role == Qt.ToolTipRole:
             if (row, key) in self.invalid:
                 return "Refused: " + self.invalid[(row, key)]
             if key == "name" and not self.db.muscles[row].name:
                 return "A row without a name is not saved"
+            if key == "name" and self.duplicate_name(row):
+                return "Another muscle has this name: rename one (names must be unique to save)"
             if key.startswith("ft:"):
                 a = self.db.muscles[row].allocation(key[3:])
                 if a.n_units:
@@ -196,6 +201,28 @@ class MuscleTableModel(QAbstractTableModel):
             f.setItalic(True)
             return f
         return None
+
+    def same_value(self, row: int, key: str, text: str) -> bool:
+        """True when *text* is what the cell holds already ('13.0' over 13,
+        '0.50/2' over 0.5/2): such an entry is no edit and pushes nothing."""
+        if text == self.text(row, key):
+            return True
+        m = self.db.muscles[row]
+        try:
+            if key.startswith("ft:"):
+                from vm_core.muscles import parse_fraction_units
+                P, N = parse_fraction_units(text, m.label, key[3:])
+                a = m.allocation(key[3:])
+                return P == a.fraction and N in (-1, a.n_units)
+            if key in FIELD_KEYS and key != "name":
+                return float(text) == float(getattr(m, key))
+        except (ValueError, TypeError, ArithmeticError, VMError):
+            return False
+        return key == "name" and text.strip() == m.name
+
+    def duplicate_name(self, row: int) -> bool:
+        name = self.db.muscles[row].name
+        return bool(name) and sum(1 for x in self.db.muscles if x.name == name) > 1
 
     def flags(self, index):
         if not index.isValid():
@@ -211,7 +238,8 @@ class MuscleTableModel(QAbstractTableModel):
         row, key = index.row(), self._keys[index.column()]
         if key in ("pcsa", "f0", "lmax"):
             return False
-        if str(value) == self.text(row, key):
+        if self.same_value(row, key, str(value)):
+            self.invalid.pop((row, key), None)
             return False
         err = self._commit(row, key, str(value))
         if err:

@@ -232,7 +232,10 @@ class MusclesWindow(FileActions, EditActions, DocumentWindow):
     def build_help_menu(self):
         S = QKeySequence.StandardKey
         h = self.menuBar().addMenu("&Help")
-        self.act_help_props = self._action(h, "Muscle &Properties", self.help_properties, S.HelpContents,
+        self.act_help_window = self._action(h, "&Help on This Window", self.help_on_this_window, S.HelpContents,
+                                            "The help page of the window you are in")
+        h.addSeparator()
+        self.act_help_props = self._action(h, "Muscle &Properties", self.help_properties, None,
                                            "Definition of every muscle property")
         self.act_help_apportion = self._action(h, "&Apportioning Methods", self.help_apportioning)
         self.act_help_strategies = self._action(h, "&Recruitment Strategies", self.help_strategies)
@@ -400,6 +403,13 @@ class MusclesWindow(FileActions, EditActions, DocumentWindow):
         w.show()
         w.raise_()
         return w
+
+    def help_on_this_window(self):
+        """F1: the page of the active window (the distribution window: apportioning)."""
+        from PySide6.QtWidgets import QApplication
+        from .distribution import ManualDistributionDialog
+        active = QApplication.activeWindow()
+        return self.show_help("apportioning" if isinstance(active, ManualDistributionDialog) else "properties")
 
     def help_properties(self):
         return self.show_help("properties")
