@@ -40,14 +40,21 @@ def atomic_path(path):
         mode = stat.S_IMODE(os.stat(path).st_mode)
     except FileNotFoundError:
         mode = 0o666 & ~_umask()
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix + ".tmp", dir=folder)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix + ".tmp", dir=folder)
+    except OSError as e:
+        # name the destination the user chose, not the temporary file
+        raise type(e)(e.errno, f"cannot write {path}: {e.strerror}") from e
     os.close(fd)
     try:
         yield tmp
         with open(tmp, "rb+") as f:
             os.fsync(f.fileno())
         os.chmod(tmp, mode)
-        os.replace(tmp, path)
+        try:
+            os.replace(tmp, path)
+        except OSError as e:
+            raise type(e)(e.errno, f"cannot write {path}: {e.strerror}") from e
     except BaseException:
         try:
             os.unlink(tmp)
