@@ -469,6 +469,30 @@ def check_general_entry(attr: str, value) -> float:
     return x
 
 
+#: general parameters the muscle editor changes (the original BuildMuscles'
+#: Muscles menu: "Change specific tension", "Edit tendon properties")
+MUSCLE_EDITABLE_GENERAL = ("specific_tension", "cT", "kT", "LrT")
+
+
+def with_general_parameters(db: "FiberTypeDatabase", values: dict) -> "FiberTypeDatabase | None":
+    """A copy of *db* with the general parameters *values* (attr -> number or
+    text) set by the entry rules, or None when no value changes.
+
+    Raises
+    ------
+    ValidationError
+        Naming the first refused field and value; *db* is untouched.
+    """
+    checked = {attr: check_general_entry(attr, v) for attr, v in values.items()}
+    changed = {a: v for a, v in checked.items() if v != getattr(db.general, a)}
+    if not changed:
+        return None
+    out = db.copy()
+    for attr, v in changed.items():
+        setattr(out.general, attr, v)
+    return out
+
+
 # ---------------------------------------------------------------------------
 # Database
 # ---------------------------------------------------------------------------

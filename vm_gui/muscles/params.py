@@ -1,17 +1,28 @@
 """The fiber-type database's general parameters, shown in the muscle app.
 
 Version 4 keeps the specific tension and the tendon properties in the
-fiber-type database; here they are shown read-only (a strip under the table
-and a window listing all of them), with a button that opens the database in
-vm-fibertypes.  When that file is saved the muscle app reloads it and the
-derived F0 follows.
+fiber-type database; here they are shown (a strip under the table and a
+window listing all of them).  The specific tension and the tendon
+coefficients, which the original edited from BuildMuscles' Muscles menu, can
+be changed in that window: the fiber-type database file is written (a
+shipped one as a copy where the user chooses) and the muscle database uses
+it, so F0 follows.  The rest is changed in vm-fibertypes; when that file is
+saved the muscle app reloads it.
 """
 from __future__ import annotations
 
-from PySide6.QtWidgets import QDialog, QFormLayout, QGroupBox, QHBoxLayout, QLabel, QPushButton, QVBoxLayout
+import os
 
+from PySide6.QtWidgets import (QDialog, QFormLayout, QGroupBox, QHBoxLayout, QLabel, QLineEdit, QPushButton,
+                               QVBoxLayout)
+
+import vm_core
+from vm_core import commands as C
 from vm_core import shipped
-from vm_core.fibertypes import GENERAL_DESCRIPTIONS, GENERAL_FIELDS, GENERAL_UNITS
+from vm_core.errors import ValidationError, VMError
+from vm_core.fibertypes import (GENERAL_DESCRIPTIONS, GENERAL_FIELDS, GENERAL_UNITS, MUSCLE_EDITABLE_GENERAL,
+                                with_general_parameters)
+from vm_gui.common.prompts import SAVE_FILTER
 
 SHOWN = ("specific_tension", "cT", "kT", "LrT", "sarcomere_length")
 LABELS = {"specific_tension": "Specific tension", "cT": "cT", "kT": "kT", "LrT": "LrT",
@@ -60,7 +71,9 @@ class FiberTypeParamsPanel(QGroupBox):
 
 
 class FiberTypeParamsDialog(QDialog):
-    """Every general parameter of the fiber-type database, read-only."""
+    """Every general parameter of the fiber-type database; the specific
+    tension and the tendon coefficients can be changed here (the original's
+    Muscles menu), which writes the fiber-type database."""
 
     def __init__(self, window):
         super().__init__(window)
@@ -73,20 +86,39 @@ class FiberTypeParamsDialog(QDialog):
         lay.addWidget(self.source)
         form = QFormLayout()
         self.values = {}
-        for attr, original, _u, _d, _default in GENERAL_FIELDS:
-            lab = QLabel()
-            lab.setToolTip(_tip(attr))
+        self.edits = {}
+        for attr, original, unit, _d, _default in GENERAL_FIELDS:
             name = QLabel(f"{original}:")
             name.setToolTip(_tip(attr))
-            form.addRow(name, lab)
-            self.values[attr] = lab
+            if attr in MUSCLE_EDITABLE_GENERAL:
+                e = QLineEdit()
+                e.setObjectName(f"edit_{attr}")
+                e.setToolTip(_tip(attr))
+                row = QHBoxLayout()
+                row.addWidget(e)
+                row.addWidget(QLabel(unit))
+                form.addRow(name, row)
+                self.edits[attr] = e
+            else:
+                lab = QLabel()
+                lab.setToolTip(_tip(attr))
+                form.addRow(name, lab)
+                self.values[attr] = lab
         lay.addLayout(form)
         self.note = QLabel("Version 4 keeps these in the fiber-type database, shared by every muscle that uses "
-                           "it. Change them in vm-fibertypes; when the file is saved there, this database "
-                           "reloads it and F0 follows.")
+                           "it. The specific tension (F0 = PCSA x specific tension) and the tendon "
+                           "coefficients can be changed here: Write saves them into the fiber-type database "
+                           "file (a shipped database is saved as a copy where you choose) and F0 follows. "
+                           "The other parameters are changed in vm-fibertypes.")
         self.note.setWordWrap(True)
         lay.addWidget(self.note)
         row = QHBoxLayout()
+        self.write_button = QPushButton("Write to Fiber-Type Database…")
+        self.write_button.setObjectName("write_general")
+        self.write_button.setToolTip("Save the changed specific tension and tendon coefficients into the "
+                                     "fiber-type database file; F0 of every muscle follows")
+        self.write_button.clicked.connect(self.write)
+        row.addWidget(self.write_button)
         self.button = _open_button(window)
         row.addWidget(self.button)
         row.addStretch(1)
@@ -99,8 +131,104 @@ class FiberTypeParamsDialog(QDialog):
     def refresh(self):
         ftdb = self.window.mdb.fiber_type_db
         p = ftdb.path or self.window.mdb.fiber_type_path or "(none)"
-        extra = (" (a shipped database: vm-fibertypes opens an untitled copy; save it under a new name, then "
-                 "File → Select Fiber Type Database here)") if shipped.is_shipped(ftdb.path) else ""
+        extra = (" (a shipped database: Write saves a copy where you choose, and this muscle database then "
+                 "uses it)") if shipped.is_shipped(ftdb.path) or not ftdb.path else ""
         self.source.setText(f"<b>{p}</b>{extra}")
         for attr, lab in self.values.items():
             lab.setText(_value(ftdb.general, attr))
+        for attr, e in self.edits.items():
+            e.setText(f"{getattr(ftdb.general, attr):.10g}")
+            e.setStyleSheet("")
+
+    def focus(self, attr: str) -> None:
+        e = self.edits[attr]
+        e.setFocus()
+        e.selectAll()
+
+    def write(self) -> bool:
+        """Write the edited values into the fiber-type database (see :func:`write_general`)."""
+        ok = write_general(self.window, {a: e.text() for a, e in self.edits.items()})
+        if ok:
+            self.refresh()
+        return ok
+
+
+def write_general(window, values: dict) -> bool:
+    """Set general parameters *values* (attr -> text) of the muscle
+    database's fiber-type database, save that file (asking where when it is
+    a shipped or unsaved one) and use the saved file, so that F0 follows.
+    The change of database is one undoable step; False when refused,
+    cancelled or unwritable (reported)."""
+    mdb = window.mdb
+    old = mdb.fiber_type_db
+    try:
+        new = with_general_parameters(old, values)
+    except (ValidationError, KeyError) as e:
+        window.prompts.error("Value refused", str(e))
+        return False
+    if new is None:
+        window.statusBar().showMessage("No parameter changed", 5000)
+        return False
+    dest = old.path
+    if not dest or shipped.is_shipped(dest) or not os.path.isfile(dest):
+        base = os.path.basename(dest) if dest else "fiber_types.json"
+        folder = os.path.dirname(os.path.abspath(mdb.path)) if mdb.path else os.getcwd()
+        dest = window.prompts.save_file(
+            "Save the fiber-type database as" + (" (the shipped one is never overwritten)" if dest else ""),
+            SAVE_FILTER, os.path.join(folder, base))
+        if not dest:
+            return False
+        if shipped.is_shipped(dest):
+            window.prompts.error("Cannot save there", f"{dest} is a shipped database: choose another name")
+            return False
+    watched = window._watcher.files()
+    if watched:
+        window._watcher.removePaths(watched)     # our own write is not an outside change to reload
+    try:
+        new.save(dest)
+    except (VMError, OSError) as e:
+        window.prompts.error("Cannot save the fiber-type database", f"{dest}: {e}")
+        window._watch_fiber_type_file()
+        return False
+    changed = ", ".join(f"{a} {getattr(new.general, a):g}" for a in MUSCLE_EDITABLE_GENERAL
+                        if getattr(new.general, a) != getattr(old.general, a))
+    try:
+        written = vm_core.load(dest)
+    except (VMError, OSError) as e:
+        window.prompts.error("Cannot read the fiber-type database back", f"{dest}: {e}")
+        window._watch_fiber_type_file()
+        return False
+    cmd = C.ChangeFiberTypeDatabase(mdb, written, {}, str(dest))
+    cmd.label = f"Write {changed} to {os.path.basename(dest)}"
+    ok = window.run(cmd)
+    window._watch_fiber_type_file()
+    if ok:
+        window.statusBar().showMessage(f"{changed} written to {dest}; F0 follows", 10000)
+    return ok
+
+
+def add_menu_entries(window, menu) -> None:
+    """The original's "Change specific tension" and "Edit tendon properties"
+    in the muscle app's Muscles menu."""
+    from PySide6.QtGui import QAction
+    for text, attr, tip in (("Change &Specific Tension…", "specific_tension",
+                             "Specific tension of the fiber-type database (F0 = PCSA x specific tension)"),
+                            ("Edit &Tendon Properties…", "cT",
+                             "Tendon coefficients cT, kT, LrT of the fiber-type database")):
+        a = QAction(text, window)
+        a.setObjectName(f"action_general_{attr}")
+        a.setStatusTip(tip)
+        a.setToolTip(tip)
+        a.triggered.connect(lambda _c=False, attr=attr: edit_general(window, attr))
+        menu.addAction(a)
+
+
+def edit_general(window, attr: str) -> FiberTypeParamsDialog:
+    """Show the parameters window (the open one, if any) with *attr*'s field
+    ready to type."""
+    open_ = [d for d in getattr(window, "_dialogs", []) if isinstance(d, FiberTypeParamsDialog) and d.isVisible()]
+    d = open_[0] if open_ else window.show_fiber_type_params()
+    d.raise_()
+    d.activateWindow()
+    d.focus(attr)
+    return d

@@ -206,6 +206,8 @@ class MusclesWindow(FileActions, EditActions, QMainWindow):
         self.act_params = self._action(m, "&Fiber-Type Database Parameters…", self.show_fiber_type_params, None,
                                        "Specific tension and tendon properties live in the fiber-type "
                                        "database: show them, open it in vm-fibertypes")
+        from .params import add_menu_entries
+        add_menu_entries(self, m)
 
         mo = mb.addMenu("M&odel")
         rs = mo.addMenu("Set &Recruitment Strategy")
