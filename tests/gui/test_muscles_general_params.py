@@ -12,6 +12,8 @@ from PySide6.QtWidgets import QApplication
 import vm_core
 from vm_core import shipped
 
+from vm_gui.muscles.params import FiberTypeParamsDialog
+
 from .muscles_helpers import cell, make_window
 
 
@@ -20,7 +22,7 @@ def open_from_menu(w, attr):
     assert a is not None and a.isEnabled()
     a.trigger()
     QApplication.processEvents()
-    shown = [d for d in w._dialogs if d.isVisible()]
+    shown = [d for d in w.secondary_windows if isinstance(d, FiberTypeParamsDialog) and d.isVisible()]
     assert len(shown) == 1, shown
     (d,) = shown
     return d

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import os
 
+from PySide6.QtCore import Qt
 from PySide6.QtWidgets import (QDialog, QFormLayout, QGroupBox, QHBoxLayout, QLabel, QLineEdit, QPushButton,
                                QVBoxLayout)
 
@@ -126,7 +127,18 @@ class FiberTypeParamsDialog(QDialog):
         close.clicked.connect(self.close)
         row.addWidget(close)
         lay.addLayout(row)
+        self.setAttribute(Qt.WA_DeleteOnClose, True)
+        window.share_actions(self)
+        window.document.subscribe(self._document_changed)
         self.refresh()
+
+    def _document_changed(self, _changes):
+        self.refresh()
+
+    def closeEvent(self, event):
+        self.window.document.unsubscribe(self._document_changed)
+        self.window.forget_window(self)
+        super().closeEvent(event)
 
     def refresh(self):
         ftdb = self.window.mdb.fiber_type_db
@@ -200,7 +212,7 @@ def write_general(window, values: dict) -> bool:
         return False
     cmd = C.ChangeFiberTypeDatabase(mdb, written, {}, str(dest))
     cmd.label = f"Write {changed} to {os.path.basename(dest)}"
-    ok = window.run(cmd)
+    ok = window.run(cmd) is None
     window._watch_fiber_type_file()
     if ok:
         window.statusBar().showMessage(f"{changed} written to {dest}; F0 follows", 10000)
@@ -226,7 +238,7 @@ def add_menu_entries(window, menu) -> None:
 def edit_general(window, attr: str) -> FiberTypeParamsDialog:
     """Show the parameters window (the open one, if any) with *attr*'s field
     ready to type."""
-    open_ = [d for d in getattr(window, "_dialogs", []) if isinstance(d, FiberTypeParamsDialog) and d.isVisible()]
+    open_ = [d for d in window.secondary_windows if isinstance(d, FiberTypeParamsDialog) and d.isVisible()]
     d = open_[0] if open_ else window.show_fiber_type_params()
     d.raise_()
     d.activateWindow()
