@@ -3,6 +3,7 @@ the Muscles menu, written to the fiber-type database (issue 11, item 15)."""
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 from PySide6.QtCore import Qt
@@ -39,7 +40,7 @@ def test_specific_tension_of_a_shipped_database_is_saved_as_a_copy(qtbot, tmp_pa
     w = make_window(qtbot, compute=lambda job: {"curves": [], "extra": [], "notes": []})
     shipped_file = w.mdb.fiber_type_db.path
     assert shipped.is_shipped(shipped_file)
-    before = open(shipped_file, "rb").read()
+    before = Path(shipped_file).read_bytes()
     row = w.mdb.index("Brachialis")
     f0 = w.mdb.derived(row).f0
     d = open_from_menu(w, "specific_tension")
@@ -51,7 +52,7 @@ def test_specific_tension_of_a_shipped_database_is_saved_as_a_copy(qtbot, tmp_pa
     assert w.prompts.asked[-1][0] == "save_file"
     # the copy holds the new value, the installed file is untouched
     assert json.loads(dest.read_text())["general"]["specific_tension"] == 40
-    assert open(shipped_file, "rb").read() == before
+    assert Path(shipped_file).read_bytes() == before
     assert w.mdb.fiber_type_db.path == str(dest)
     assert w.mdb.derived(row).f0 == pytest.approx(f0 * 40 / 31.8)
     assert cell(w, row, "f0") == f"{w.mdb.derived(row).f0:.4g}"

@@ -163,7 +163,8 @@ def test_help_texts(win):
 def test_fiber_type_parameters_window(qtbot, win):
     win.act_params.trigger()
     (d,) = [x for x in win.secondary_windows if type(x).__name__ == "FiberTypeParamsDialog"]
-    assert "31.8" in d.values["specific_tension"].text() and "27.8" in d.values["cT"].text()
+    assert d.edits["specific_tension"].text() == "31.8" and d.edits["cT"].text() == "27.8"
+    assert "0.01" in d.values["viscosity"].text()
     assert "shipped" in d.source.text()
     qtbot.mouseClick(d.button, Qt.LeftButton)
     assert win.launcher.launched[-1][-1] == win.mdb.fiber_type_db.path
