@@ -87,3 +87,13 @@ def test_a_refused_value_writes_nothing(qtbot, attr, text):
     assert w.prompts.asked == []                     # no file was asked for
     assert (w.mdb.general.specific_tension, w.mdb.general.kT, w.mdb.general.cT) == old
     assert w.undo_stack.count() == 0
+
+
+def test_the_parameter_strip_opens_the_editor(qtbot):
+    w = make_window(qtbot, compute=lambda job: {"curves": [], "extra": [], "notes": []})
+    qtbot.mouseClick(w.params.edit_button, Qt.LeftButton)
+    (d,) = [d for d in w.secondary_windows if isinstance(d, FiberTypeParamsDialog)]
+    assert d.isVisible() and d.edits["specific_tension"].hasFocus()
+    qtbot.mouseClick(w.params.edit_button, Qt.LeftButton)            # the open one, not a second
+    assert len([d for d in w.secondary_windows if isinstance(d, FiberTypeParamsDialog)]) == 1
+    d.close()

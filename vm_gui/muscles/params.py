@@ -62,6 +62,12 @@ class FiberTypeParamsPanel(QGroupBox):
             lay.addWidget(lab)
             self.labels[attr] = lab
         lay.addStretch(1)
+        self.edit_button = QPushButton("Edit…")
+        self.edit_button.setObjectName("edit_general_params")
+        self.edit_button.setToolTip("Change the specific tension and the tendon coefficients (written to the "
+                                    "fiber-type database; F0 follows)")
+        self.edit_button.clicked.connect(lambda: edit_general(window, "specific_tension"))
+        lay.addWidget(self.edit_button)
         self.button = _open_button(window)
         lay.addWidget(self.button)
 

@@ -142,6 +142,7 @@ class PreviewSettingsBar(QWidget):
         self._loading = True
         try:
             self.length.setEnabled(unit is not None)
+            self.length.setVisible(unit is not None)     # the optimal length needs no number
             self.length.setSuffix(" Lpath" if unit == "Lpath" else " cm" if unit == "cm" else "")
             if unit is not None:
                 self.length.setValue(self._lengths[unit])
