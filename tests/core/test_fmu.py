@@ -420,8 +420,9 @@ def test_communication_steps_of_0p1_1_and_5_ms_agree(fname, fmus):
     """Step-size independence. A master that gives the input derivatives
     (canInterpolateInputs) at 1 and 5 ms against FMPy's 0.1 ms run; FMPy's
     own loop (no derivatives: SPEC 8's extrapolation) at 1 ms too. (At 5 ms
-    the extrapolation sees each kink of the activation one step late: 1.6e-3
-    F0 on the 0.1 s ramp down of Song App E, an input effect, not the FMU's.)"""
+    the extrapolation sees each kink of the activation one step late: up to
+    2e-3 F0 on the 0.1 s ramp down of these traces, an input effect, not
+    the FMU's.)"""
     mus, strat, _ = fname[:-4].split(".")
     path, model = _fmu(TRACE_MUSCLES[mus], strat)
     a = trace(fname)
