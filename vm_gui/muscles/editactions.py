@@ -10,6 +10,7 @@ import sys
 from PySide6.QtCore import Qt
 
 from vm_core import commands as C
+from vm_core.errors import VMError
 from vm_gui.common.prompts import DB_FILTER
 
 
@@ -41,24 +42,48 @@ class EditActions:
         if not rows:
             return
         self.copy_muscles()
-        self.run(C.RemoveMuscles(self.mdb, rows))
+        self.run(C.RemoveMuscles(self.mdb, rows, verb="Cut"))
 
     def paste_muscles(self):
         if not self.clipboard:
             self.statusBar().showMessage("The clipboard is empty", 5000)
             return
+        muscles = self.map_pasted_fiber_types(self.clipboard)
+        if muscles is None:
+            return
         r = self.current_row()
         at = None if r is None else r + 1
-        cmd = C.PasteMuscles(self.mdb, self.clipboard, at)
-        if not self.run(cmd):
-            self.prompts.error("Cannot paste", self.statusBar().currentMessage())
+        cmd = C.PasteMuscles(self.mdb, muscles, at)
+        err = self.run(cmd)
+        if err is not None:
+            self.prompts.error("Cannot paste", err)
             return
         self.select_rows(cmd.new_indices)
+
+    def map_pasted_fiber_types(self, muscles):
+        """Copies of *muscles* on this database's fiber types: when they use
+        fiber types it lacks, the mapping question that Open asks (SPEC 2.3)
+        and the core's re-apportioning; None when cancelled or impossible."""
+        from vm_core.fibertypes import FiberTypeDatabase
+        from vm_core.muscles import MuscleDatabase
+        incoming = MuscleDatabase(FiberTypeDatabase(), [m.copy() for m in muscles])
+        here = self.mdb.fiber_type_db
+        if not any(n not in here for n in incoming.used_names()):
+            return incoming.muscles
+        mapping = self.ask_mapping(incoming, here, "This muscle database's fiber-type database")
+        if mapping is None:
+            return None
+        try:
+            incoming.change_fiber_type_db(here, mapping, self.mdb.fiber_type_path)
+        except VMError as e:
+            self.prompts.error("Cannot paste", str(e))
+            return None
+        return incoming.muscles
 
     def add_muscle(self):
         r = self.current_row()
         cmd = C.AddMuscle(self.mdb, None, None if r is None else r + 1)
-        if self.run(cmd):
+        if self.run(cmd) is None:
             self.table.setCurrentIndex(self.model.index(cmd.new_index, 0))
 
     def delete_muscles(self):
@@ -71,17 +96,17 @@ class EditActions:
         if r is None or not 0 <= r + step < len(self.mdb.muscles):
             return False
         col = max(self.table.currentIndex().column(), 0)
-        if self.run(C.MoveMuscle(self.mdb, r, r + step)):
+        if self.run(C.MoveMuscle(self.mdb, r, r + step)) is None:
             self.table.setCurrentIndex(self.model.index(r + step, col))
             return True
         return False
 
     def edit_comments(self):
-        text = self.prompts.text("Database comments", "Comments stored with the muscle database:",
-                                 self.mdb.comments)
+        text = self.prompts.multiline_text("Database comments", "Comments stored with the muscle database:",
+                                           self.mdb.comments)
         if text is None or text == self.mdb.comments:
             return False
-        return self.run(C.SetDatabaseComment(self.mdb, text))
+        return self.run(C.SetDatabaseComment(self.mdb, text)) is None
 
     # ---------------------------------------------------------- muscles
     def import_muscle(self):
@@ -117,7 +142,7 @@ class EditActions:
             if ans is None:
                 return False
             g = ans
-        return self.run(C.ApplyMethod(self.mdb, rows, fts, method, g))
+        return self.run(C.ApplyMethod(self.mdb, rows, fts, method, g)) is None
 
     def distribute(self, row=None):
         from .distribution import ManualDistributionDialog
@@ -127,16 +152,12 @@ class EditActions:
             self.statusBar().showMessage("Select a muscle first", 5000)
             return None
         d = ManualDistributionDialog(self, row)
-        self._dialogs.append(d)
-        d.finished.connect(lambda _r, d=d: self._dialogs.remove(d) if d in self._dialogs else None)
         d.show()
         return d
 
     def show_fiber_type_params(self):
         from .params import FiberTypeParamsDialog
         d = FiberTypeParamsDialog(self)
-        self._dialogs.append(d)
-        d.finished.connect(lambda _r, d=d: self._dialogs.remove(d) if d in self._dialogs else None)
         d.show()
         return d
 
