@@ -311,6 +311,7 @@ class Model:
 
     def _reference(self, time, lmt, u, freq, y0):
         from scipy.integrate import solve_ivp
+        from scipy.sparse import csc_matrix
         km = self._km
         n = time.shape[0]
         ny = y0.shape[0]
@@ -323,11 +324,11 @@ class Model:
             km.rhs(t, np.ascontiguousarray(y, dtype=float), time, lmt, u, freq, dy, None)
             return dy
 
-        def jac(t, y):      # ... and its analytic Jacobian
-            dy = np.empty(ny)
+        def jac(t, y):      # ... and its analytic Jacobian, sparse (each unit couples
+            dy = np.empty(ny)   # to L, V and Y only): a sparse LU, no BLAS threads
             J = np.empty((ny, ny))
             km.rhs(t, np.ascontiguousarray(y, dtype=float), time, lmt, u, freq, dy, J)
-            return J
+            return csc_matrix(J)
         dtmin = float(np.min(np.diff(time)))
         sol = solve_ivp(fun, (time[0], time[-1]), y0, method=self.method, jac=jac,
                         t_eval=time, rtol=self.rtol, atol=self.atol,
