@@ -26,6 +26,9 @@ class CLIError(VMError):
 def open_model(db_path, muscle: str, recruitment=None, fiber_types=None):
     """A runnable model from a muscle database (.json/.mat) or an exported model file."""
     from .io import detect_kind, load
+    if str(db_path).lower().endswith(".fmu"):
+        raise CLIError(f"{db_path}: an FMU runs in FMI tools (FMPy, Simulink, OpenModelica, ...), not "
+                       "here; give the muscle database or a .json model file")
     kind = detect_kind(db_path)
     import vm_core.model as vm_model
     if kind == "model":

@@ -79,6 +79,7 @@ def fmus(fmu_dir):
         list(pool.map(lambda ms: _fmu(*ms), _SESSION_FMUS))
     yield _fmu
     _fmu.cache_clear()
+    _trace_run.cache_clear()
 
 
 def _signals(a, t_end=None, fes=False):
@@ -576,6 +577,16 @@ def test_cli_refuses_several_muscles_for_an_fmu(tmp_path, capsys):
     err = capsys.readouterr().err
     assert code == 1 and "an FMU holds one muscle" in err and "Traceback" not in err
     assert not (tmp_path / "two.fmu").exists()
+
+
+def test_simulate_points_an_fmu_to_fmi_tools(tmp_path, capsys):
+    path = tmp_path / "b.fmu"
+    F.export_fmu(sample_db(), "Brachialis", path, compiler=None)
+    (tmp_path / "in.csv").write_text("time,length,activation\n0,0.145,0\n0.001,0.145,0\n")
+    code = cli_main(["simulate", str(path), "--muscle", "Brachialis", "--input", str(tmp_path / "in.csv"),
+                     "--output", str(tmp_path / "out.csv")])
+    err = capsys.readouterr().err
+    assert code == 1 and "an FMU runs in FMI tools" in err and not (tmp_path / "out.csv").exists()
 
 
 def test_rebuild_regenerates_the_fmu_from_the_current_database(tmp_path):
