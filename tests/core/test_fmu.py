@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 import shlex
+import shutil
 import subprocess
 import sys
 import textwrap
@@ -269,6 +270,27 @@ def test_source_fmu_and_the_printed_compiler_command(tmp_path, monkeypatch, caps
     built = _simulate(str(folder), sig, 1e-3)
     ref = _simulate(ref_path, sig, 1e-3)
     assert np.array_equal(built["force"], ref["force"])
+
+
+@needs_cc
+@pytest.mark.skipif(shutil.which("cmake") is None, reason="FMPy builds source FMUs with cmake")
+def test_fmpy_builds_the_source_fmu_from_its_listed_sources(tmp_path, fmus):
+    """FMPy's own builder compiles exactly the SourceFiles of modelDescription.xml."""
+    from fmpy.build import build_platform_binary
+    ref_path, model = fmus("Brachialis", "natural-discrete")
+    out = tmp_path / "src.fmu"
+    F.export_fmu(sample_db(), "Brachialis", out, recruitment="natural-discrete",
+                 outputs=list(OUTPUTS), compiler=None)
+    folder = (tmp_path / "src").resolve()
+    with zipfile.ZipFile(out) as z:
+        z.extractall(folder)
+    (tmp_path / "cmake-build").mkdir()
+    build_platform_binary(folder, build_dir=tmp_path / "cmake-build")
+    assert (folder / "binaries" / "linux64" / "Brachialis.so").is_file()
+    sig = _signals(trace("Brachialis.natural-discrete.sine-length.csv"), t_end=0.6)
+    built = _simulate(str(folder), sig, 1e-3)
+    ref = _simulate(ref_path, sig, 1e-3)
+    assert np.max(np.abs(built["force"] - ref["force"])) <= 1e-9 * model.f0
 
 
 # ---------------------------------------------------------------------------------
