@@ -560,6 +560,7 @@ def test_bad_inputs_give_fmi2error_with_a_logged_message(fmus, tmp_path):
             (lambda: s.f.doStep(1e-3, -1e-3), "communication step -0.001"),
             (lambda: s.f.doStep(1e-3, 0.0), "communication step 0"),
             (lambda: s.f.doStep(1e-3, 10.5), "over the limit of 10 s"),
+            (lambda: s.f.doStep(1e-3, 1e-13), "below the floor of 1e-12 s"),
             (lambda: s.f.doStep(0.5, 1e-3), "not the FMU's time"),
         ]
         for call, text in cases:

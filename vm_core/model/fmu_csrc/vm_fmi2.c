@@ -36,9 +36,10 @@ enum {
 };
 #define N_INPUTS 3
 
-/* SPEC 1.5 limits */
-#define MAX_STEP 10.0      /* s: a communication step is at most this */
-#define MAX_RUN 1e5        /* s: a run is at most this long */
+/* SPEC 1.5 limits (the numbers of vm_core/model/inputs.py) */
+#define MAX_STEP 10.0      /* s: a communication step is at most this (MAX_STEP_S) */
+#define MIN_STEP 1e-12     /* s: ... and at least this, SPEC's "> 0" (MIN_STEP_S) */
+#define MAX_RUN 1e5        /* s: a run is at most this long (MAX_SPAN_S) */
 #define TIME_TOL 1e-9      /* s per s: currentCommunicationPoint vs the FMU's time */
 
 #define STATE_MAGIC 0x564d4653u   /* "VMFS" */
@@ -660,6 +661,9 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
     if (!isfinite(h) || !(h > 0.0))
         return ERR(in, "fmi2DoStep: communication step %g s at t = %g s must be finite and > 0",
                    h, t);
+    if (h < MIN_STEP)
+        return ERR(in, "fmi2DoStep: communication step %g s at t = %g s is below the floor of %g s",
+                   h, t, MIN_STEP);
     if (h > MAX_STEP)
         return ERR(in, "fmi2DoStep: communication step %g s at t = %g s is over the limit of %g s",
                    h, t, MAX_STEP);
