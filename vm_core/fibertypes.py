@@ -360,37 +360,11 @@ class FiberType:
 
     # -- build-tier validation -----------------------------------------------
     def check_for_model(self) -> None:
-        """Raise :class:`ValidationError` unless a model can be built (SPEC 1.4)."""
-        o = self.label
-        for a in NUMERIC_FIELDS:
-            v = getattr(self, a)
-            if not math.isfinite(v):
-                raise ValidationError(o, a, v, "must be a finite number")
-        rules = [
-            ("FL_omega", self.FL_omega > 0, "must be > 0"),
-            ("FL_beta", self.FL_beta > 0, "must be > 0"),
-            ("FL_rho", self.FL_rho > 0, "must be > 0"),
-            ("Vmax", self.Vmax < 0, "must be < 0 (a shortening velocity)"),
-            ("bV", self.bV > 0, "must be > 0"),
-            ("af", self.af > 0, "must be > 0"),
-            ("nf0", self.nf0 > 0, "must be > 0"),
-            ("f0.5", self.f05 > 0, "must be > 0"),
-            ("Fmin", 0 <= self.fmin < self.fmax, "must satisfy 0 <= Fmin < Fmax"),
-            ("Tf1", self.Tf1 >= 0, "must be >= 0"),
-            ("Tf2", self.Tf2 >= 0, "must be >= 0"),
-            ("Tf3", self.Tf3 > 0, "must be > 0"),
-            ("Tf4", self.Tf4 >= 0, "must be >= 0"),
-            ("TL", self.TL > 0, "must be > 0"),
-        ]
-        if self.has_sag:
-            rules.append(("TS", self.TS > 0, "must be > 0 when the type has sag (aS1 != aS2)"))
-        if self.has_yield:
-            rules.append(("VY", self.VY > 0, "must be > 0 when the type has yield (cY != 0)"))
-            rules.append(("TY", self.TY > 0, "must be > 0 when the type has yield (cY != 0)"))
-        for name, ok, rule in rules:
-            if not ok:
-                attr = {"f0.5": "f05", "Fmin": "fmin"}.get(name, name)
-                raise ValidationError(o, name, getattr(self, attr), rule)
+        """Raise :class:`ValidationError` unless a model can be built: the
+        build tier of SPEC 1.4 and the plausible ranges of SPEC 1.5 (the rules
+        are :func:`vm_core.domain.check_fiber_type`, one implementation)."""
+        from .domain import check_fiber_type
+        check_fiber_type(self.label, self.to_dict())
 
 
 def check_entry(ft: FiberType, attr: str, value) -> float:

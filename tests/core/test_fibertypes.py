@@ -201,7 +201,7 @@ def test_negative_sarcomere_length_refused_by_rescale(feline):
 
 @pytest.mark.parametrize("field,bad,rule", [
     ("FL_omega", 0, "> 0"), ("FL_beta", -1, "> 0"), ("FL_rho", 0, "> 0"), ("Vmax", 1, "< 0"),
-    ("bV", 0, "> 0"), ("af", 0, "> 0"), ("nf0", 0, "> 0"), ("Tf1", -1, ">= 0"), ("Tf3", 0, "> 0"),
+    ("bV", 0, "> 0"), ("af", 0, "> 0"), ("nf0", 0, "> 0"), ("Tf1", 0, "> 0"), ("Tf3", 0, "> 0"),
     ("Tf4", -1, ">= 0"), ("TL", 0, "> 0")])
 def test_build_tier_validation_names_type_field_value_rule(feline, field, bad, rule):
     ft = feline["F"]

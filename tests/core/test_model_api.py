@@ -120,7 +120,7 @@ def test_bad_inputs_raise_clear_errors():
     with pytest.raises(ModelError, match="reset"):
         build_model(sample_db(), "Brachialis").step(1e-3, 0.145, 0.5)
     m.reset(0.145)
-    with pytest.raises(ModelError, match="non-finite"):
+    with pytest.raises(ModelError, match="length at t = 0.001 must be finite"):
         m.step(1e-3, float("nan"), 0.5)
     with pytest.raises(ModelError, match="unknown muscle"):
         build_model(sample_db(), "Nope")

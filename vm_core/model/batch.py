@@ -4,6 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import kernel as K
+from .inputs import check_hmax
 from .model import DEFAULT_HMAX, Model, _check_inputs
 from .spec import ModelError
 
@@ -76,7 +77,7 @@ def simulate_batch(models, time, length, activation, frequency=None, hmax=None,
     OUT = np.empty((M, n))
     OUTL = np.empty((M, n))
     OUTV = np.empty((M, n))
-    h = float(hmax if hmax is not None else models[0].hmax or DEFAULT_HMAX)
+    h = check_hmax(hmax if hmax is not None else models[0].hmax or DEFAULT_HMAX)
     if threads is not None:
         import numba
         old = numba.get_num_threads()

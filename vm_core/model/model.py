@@ -7,6 +7,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import kernel as K
+from .inputs import (MAX_SPAN_S, check_frequency, check_hmax, check_length, check_mode, check_step,
+                     check_trace, clip_activation)
 from .spec import ModelError, ModelSpec
 
 L_RANGE = (0.5, 1.8)
@@ -54,39 +56,8 @@ def _plan_of(state):
 
 
 def _check_inputs(time, length, activation, frequency, needs_frequency):
-    time = np.asarray(time, dtype=float).ravel()
-    length = np.asarray(length, dtype=float).ravel()
-    activation = np.asarray(activation, dtype=float).ravel()
-    n = time.shape[0]
-    if n < 1:
-        raise ModelError("empty input: at least one sample is needed")
-    if length.shape[0] != n or activation.shape[0] != n:
-        raise ModelError(f"time, length and activation must have equal lengths "
-                         f"(got {n}, {length.shape[0]}, {activation.shape[0]})")
-    if frequency is None:
-        if needs_frequency:
-            raise ModelError("intramuscular FES needs a stimulus frequency input (pps)")
-        frequency = np.zeros(n)
-    else:
-        frequency = np.asarray(frequency, dtype=float).ravel()
-        if frequency.shape[0] == 1 and n > 1:
-            frequency = np.full(n, frequency[0])
-        if frequency.shape[0] != n:
-            raise ModelError("frequency must have the same length as time")
-    for nm, arr in (("time", time), ("length", length), ("activation", activation),
-                    ("frequency", frequency)):
-        bad = ~np.isfinite(arr)
-        if bad.any():
-            k = int(np.flatnonzero(bad)[0])
-            raise ModelError(f"{nm} is not finite at sample {k} (value {arr[k]!r}"
-                             + (f", time {time[k]!r}" if nm != "time" else "") + ")")
-    if n > 1:
-        d = np.diff(time)
-        if (d <= 0).any():
-            k = int(np.flatnonzero(d <= 0)[0]) + 1
-            raise ModelError(f"time must be strictly increasing: sample {k} "
-                             f"(t = {time[k]!r}) does not follow t = {time[k - 1]!r}")
-    return time, length, activation, frequency
+    """The SPEC 1.5 input rules (one implementation: :mod:`.inputs`)."""
+    return check_trace(time, length, activation, frequency, needs_frequency)
 
 
 class Model:
@@ -101,12 +72,10 @@ class Model:
                  hmax=DEFAULT_HMAX, rtol=1e-9, atol=1e-11, method="BDF"):
         if initial not in ("equilibrium", "closed-form"):
             raise ModelError("initial must be 'equilibrium' or 'closed-form'")
-        if mode not in ("fast", "reference"):
-            raise ModelError("mode must be 'fast' or 'reference'")
         self.spec = spec
         self.initial = initial
-        self.mode = mode
-        self.hmax = float(hmax)
+        self.mode = check_mode(mode)
+        self.hmax = check_hmax(hmax)
         self.rtol = rtol
         self.atol = atol
         self.method = method
@@ -155,11 +124,11 @@ class Model:
 
     def reset(self, length, activation=0.0, frequency=0.0):
         """Start a step loop at the initial state for musculotendon length (m)."""
-        length = float(length)
-        if not math.isfinite(length):
-            raise ModelError(f"length is not finite ({length!r})")
+        length = check_length(length)
+        u = clip_activation(activation)
+        f = check_frequency(frequency)
         self._y = self.initial_state(length)
-        self._last = (length * 100.0, min(1.0, max(0.0, float(activation))), float(frequency))
+        self._last = (length * 100.0, u, f)
         self._plan = np.zeros(K.PLAN_SIZE)
         self._A = self._new_cache()
         self._time = 0.0
@@ -202,21 +171,19 @@ class Model:
         these; returns the force in N. (Always the fast integrator.)"""
         if self._y is None:
             raise ModelError("call reset(length) before step()")
-        dt = float(dt)
-        if not (dt > 0 and math.isfinite(dt)):
-            raise ModelError(f"dt must be a positive finite number (got {dt!r})")
-        lmt = float(length) * 100.0
-        u = float(activation)
+        where = f" at t = {self._time + float(dt) if isinstance(dt, (int, float)) else dt!r}"
+        dt = check_step(dt, where)
+        if self._time + dt > MAX_SPAN_S:
+            raise ModelError(f"a run may last at most {MAX_SPAN_S:g} s since reset(); t would be "
+                             f"{self._time + dt:g} s (call reset() to start a new run)")
+        lmt = check_length(length, where) * 100.0
+        u = clip_activation(activation, where)
         if frequency is None:
             if self._needs_f:
                 raise ModelError("intramuscular FES needs a stimulus frequency input (pps)")
             f = 0.0
         else:
-            f = float(frequency)
-        if not (math.isfinite(lmt) and math.isfinite(u) and math.isfinite(f)):
-            raise ModelError(f"non-finite input at t = {self._time + dt!r}: length {length!r}, "
-                             f"activation {activation!r}, frequency {frequency!r}")
-        u = 0.0 if u < 0.0 else (1.0 if u > 1.0 else u)
+            f = check_frequency(frequency, where)
         l0, u0, f0 = self._last
         fse = K.fast_advance(dt, l0, lmt, u0, u, f0, f, self._y, self.G, self.TP, self.UT,
                              self.UP, self.UTHR, self.hmax, self._A, self._dA, self._C,
@@ -237,7 +204,7 @@ class Model:
     def simulate(self, time, length, activation, frequency=None, mode=None, state=None):
         """Run a trace (length in m). The initial state is the model's initial
         state at length[0] unless ``state`` (from get_state) is given."""
-        mode = mode or self.mode
+        mode = self.mode if mode is None else check_mode(mode)
         time, length, activation, frequency = _check_inputs(
             time, length, activation, frequency, self.needs_frequency)
         lmt = length * 100.0

@@ -13,6 +13,9 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from .. import domain
+from ..errors import ValidationError
+from ..limits import MAX_FIBER_TYPES, MAX_UNITS_PER_TYPE
 from ..muscles import muscle_lmax, muscle_pcsa
 from . import kernel as K
 
@@ -145,18 +148,123 @@ class ModelSpec:
 
     @classmethod
     def from_dict(cls, d: dict) -> "ModelSpec":
+        """Read (and validate) one muscle of a model file.
+
+        Every model file gets the build tier and the plausible ranges
+        (:mod:`vm_core.domain`), the size limits and a check of its unit
+        table; a refusal is a :class:`ModelError` naming the field.
+        """
+        if not isinstance(d, dict):
+            raise ModelError(f"a muscle entry must be an object, not {type(d).__name__}")
+        name = d.get("name")
+        if not isinstance(name, str):
+            raise ModelError(f"'name' must be text (got {name!r})")
+        who = f"muscle {name!r}"
+        if "strategy" not in d:
+            raise ModelError(f"{who}: 'strategy' is missing")
+        strategy = normalize_strategy(d["strategy"]) if isinstance(d["strategy"], str) else \
+            normalize_strategy(repr(d["strategy"]))
+        outputs = d.get("outputs", [])
+        if not isinstance(outputs, list) or any(o not in OUTPUTS for o in outputs):
+            raise ModelError(f"{who}: 'outputs' must be a list of {', '.join(OUTPUTS)} (got {outputs!r})")
+        muscle = _numbers(who, "muscle", d.get("muscle"), ("mass", "L0", "L0T", "Lpath", "Ur"))
+        general = _numbers(who, "general", d.get("general"), GENERAL_FIELDS)
+        types = d.get("types")
+        if not isinstance(types, list) or not types:
+            raise ModelError(f"{who}: 'types' must be a non-empty list of fiber types")
+        if len(types) > MAX_FIBER_TYPES:
+            raise ModelError(f"{who}: {len(types)} fiber types; at most {MAX_FIBER_TYPES}")
+        tlist = []
+        for i, t in enumerate(types):
+            if not isinstance(t, dict):
+                raise ModelError(f"{who}: types[{i}] must be an object, not {type(t).__name__}")
+            tname = t.get("name", f"#{i + 1}")
+            td = _numbers(who, f"fiber type {tname!r}", t, TYPE_FIELDS + ("fraction",))
+            td["name"] = str(tname)
+            td["rank"] = _numbers(who, f"fiber type {tname!r}", {"rank": t.get("rank", i)}, ("rank",))["rank"]
+            tlist.append(td)
+        u = d.get("units")
+        if not isinstance(u, dict):
+            raise ModelError(f"{who}: 'units' must be an object with type, pcsa and threshold lists")
+        cols = {}
+        for key in ("type", "pcsa", "threshold"):
+            v = u.get(key)
+            if not isinstance(v, list):
+                raise ModelError(f"{who}: units.{key} must be a list")
+            if len(v) > MAX_UNITS_PER_TYPE * len(tlist):
+                raise ModelError(f"{who}: units.{key} holds {len(v)} values; at most {MAX_UNITS_PER_TYPE} "
+                                 "units per fiber type")
+            cols[key] = v
+        n = len(cols["type"])
+        if n == 0 or len(cols["pcsa"]) != n or len(cols["threshold"]) != n:
+            raise ModelError(f"{who}: units.type, units.pcsa and units.threshold must be equally long and "
+                             f"not empty (got {n}, {len(cols['pcsa'])}, {len(cols['threshold'])})")
+        ut = []
+        for k, i in enumerate(cols["type"]):
+            if isinstance(i, bool) or not isinstance(i, int) or not 0 <= i < len(tlist):
+                raise ModelError(f"{who}: units.type[{k}] = {i!r} must be an index into 'types' "
+                                 f"(0..{len(tlist) - 1})")
+            ut.append(i)
+        if any(b < a for a, b in zip(ut, ut[1:])):
+            raise ModelError(f"{who}: units.type must list the units in rank order (non-decreasing)")
+        per_type = [ut.count(i) for i in range(len(tlist))]
+        if max(per_type) > MAX_UNITS_PER_TYPE:
+            raise ModelError(f"{who}: {max(per_type)} units in one fiber type; at most {MAX_UNITS_PER_TYPE}")
+        if strategy in ("natural-continuous", "intramuscular-fes") and ut != list(range(len(tlist))):
+            raise ModelError(f"{who}: a {strategy} model has one lumped unit per fiber type")
+        up = [_unit_number(who, "pcsa", k, x, 0.0, 1.0) for k, x in enumerate(cols["pcsa"])]
+        uthr = [_unit_number(who, "threshold", k, x, 0.001, 1e3) for k, x in enumerate(cols["threshold"])]
+        spec = cls(name=name, strategy=strategy, muscle=muscle, general=general, types=tlist,
+                   unit_type=ut, unit_pcsa=up, unit_threshold=uthr, outputs=list(outputs))
+        spec.validate()
+        return spec
+
+    def validate(self) -> None:
+        """The build tier and the plausible ranges (SPEC 1.4, 1.5) of every
+        parameter; :class:`ModelError` naming the fiber type or muscle."""
+        who = f"muscle {self.name!r}"
         try:
-            u = d["units"]
-            return cls(name=d["name"], strategy=normalize_strategy(d["strategy"]),
-                       muscle={k: float(v) for k, v in d["muscle"].items()},
-                       general={k: float(d["general"][k]) for k in GENERAL_FIELDS},
-                       types=[dict(t) for t in d["types"]],
-                       unit_type=[int(i) for i in u["type"]],
-                       unit_pcsa=[float(x) for x in u["pcsa"]],
-                       unit_threshold=[float(x) for x in u["threshold"]],
-                       outputs=list(d.get("outputs", [])))
-        except (KeyError, TypeError) as e:
-            raise ModelError(f"model description is incomplete: missing {e}") from None
+            domain.check_general(self.general, f"{who}, general parameters")
+            for t in self.types:
+                domain.check_fiber_type(f"fiber type {t['name']!r}", t)
+                if not 0 < t["fraction"] <= 1:
+                    raise ValidationError(f"fiber type {t['name']!r}", "PCSA fraction", t["fraction"],
+                                          "must satisfy 0 < P <= 1")
+            domain.check_muscle(who, self.muscle, self.derived()[2])
+        except ValidationError as e:
+            raise ModelError(str(e)) from None
+
+
+def _numbers(who: str, where: str, obj, keys) -> dict:
+    if not isinstance(obj, dict):
+        raise ModelError(f"{who}: '{where}' must be an object with {', '.join(keys)}")
+    out = {}
+    for k in keys:
+        if k not in obj:
+            raise ModelError(f"{who}: {where}: {k} is missing")
+        v = obj[k]
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise ModelError(f"{who}: {where}: {k} = {v!r} must be a number")
+        try:
+            x = float(v)
+        except OverflowError:
+            raise ModelError(f"{who}: {where}: {k} is too large to be a number") from None
+        if not math.isfinite(x):
+            raise ModelError(f"{who}: {where}: {k} = {x!r} must be finite")
+        out[k] = x
+    return out
+
+
+def _unit_number(who, key, k, x, lo, hi) -> float:
+    if isinstance(x, bool) or not isinstance(x, (int, float)):
+        raise ModelError(f"{who}: units.{key}[{k}] = {x!r} must be a number")
+    try:
+        v = float(x)
+    except OverflowError:
+        raise ModelError(f"{who}: units.{key}[{k}] is too large") from None
+    if not (math.isfinite(v) and lo <= v <= hi):
+        raise ModelError(f"{who}: units.{key}[{k}] = {v!r} must be between {lo:g} and {hi:g}")
+    return v
 
 
 def _get(obj, name, default=None):
@@ -178,28 +286,12 @@ def _type_dict(ft, fraction) -> dict:
 
 
 def check_type_for_model(t: dict):
-    """SPEC 1.4 build tier (used when the database object offers no check)."""
-    name = t["name"]
-
-    def bad(field_, rule):
-        raise ModelError(f"fiber type {name!r}: {field_} = {t[field_]!r} {rule}")
-    for f_ in ("FL_omega", "FL_beta", "FL_rho", "bV", "af", "nf0", "Tf3", "TL", "f05"):
-        if not t[f_] > 0:
-            bad(f_, "must be > 0")
-    if not t["Vmax"] < 0:
-        bad("Vmax", "must be < 0")
-    for f_ in ("Tf1", "Tf2", "Tf4"):
-        if not t[f_] >= 0:
-            bad(f_, "must be >= 0")
-    if t["aS1"] != t["aS2"] and not t["TS"] > 0:
-        bad("TS", "must be > 0 when the type has sag")
-    if t["cY"] != 0:
-        for f_ in ("VY", "TY"):
-            if not t[f_] > 0:
-                bad(f_, "must be > 0 when the type has yield")
-    for k in TYPE_FIELDS:
-        if not math.isfinite(t[k]):
-            bad(k, "must be finite")
+    """SPEC 1.4 build tier and 1.5 plausible ranges of one fiber type (a dict
+    of its values); the rules are :func:`vm_core.domain.check_fiber_type`."""
+    try:
+        domain.check_fiber_type(f"fiber type {t.get('name')!r}", t)
+    except ValidationError as e:
+        raise ModelError(str(e)) from None
 
 
 def from_database(mdb, name, recruitment=None, outputs=None) -> ModelSpec:
@@ -253,6 +345,11 @@ def from_database(mdb, name, recruitment=None, outputs=None) -> ModelSpec:
         if not (math.isfinite(v) and v > 0):
             raise ModelError(f"muscle {name!r}: {k} = {v!r} must be > 0")
     Ur = mus["Ur"]
+    if len(types) > MAX_FIBER_TYPES:
+        raise ModelError(f"muscle {name!r}: {len(types)} fiber types; at most {MAX_FIBER_TYPES}")
+    for tname, a in zip(order, allocs):
+        if len(a.units) > MAX_UNITS_PER_TYPE:
+            raise ModelError(f"muscle {name!r}: {len(a.units)} units of {tname}; at most {MAX_UNITS_PER_TYPE}")
     ut, up, uthr = [], [], []
     if strategy in ("natural-discrete-bc", "natural-discrete"):
         cum = 0.0
@@ -271,6 +368,12 @@ def from_database(mdb, name, recruitment=None, outputs=None) -> ModelSpec:
             up.append(float(a.fraction))
             uthr.append(0.001 if i == 0 else max(0.001, Ur * cum))
             cum += float(a.fraction)
-    return ModelSpec(name=str(muscle.name), strategy=strategy, muscle=mus, general=general,
+    for k, (p, thr) in enumerate(zip(up, uthr)):
+        if not (math.isfinite(p) and 0 <= p <= 1 and math.isfinite(thr)):
+            raise ModelError(f"muscle {name!r}: unit {k + 1} has PCSA fraction {p!r}; unit PCSAs must be "
+                             "finite fractions 0..1 of the muscle")
+    spec = ModelSpec(name=str(muscle.name), strategy=strategy, muscle=mus, general=general,
                      types=types, unit_type=ut, unit_pcsa=up, unit_threshold=uthr,
                      outputs=outputs, warnings=warnings)
+    spec.validate()
+    return spec
