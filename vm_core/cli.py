@@ -10,15 +10,18 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .errors import VMError
+from .errors import VMError  # noqa: F401  (error_line uses it)
 
 
 def _convert(args) -> int:
     from .io import load
     db = load(args.input, fiber_types=getattr(args, "fiber_types", None))
-    db.save(args.output)
+    for r in getattr(db, "load_report", []):
+        print(f"note: {args.input}: {r}", file=sys.stderr)
+    written = db.save(args.output)      # never replaces a different fiber-type file (the CLI never asks)
     kind = "fiber-type" if db.kind == "fiber-types" else "muscle"
-    print(f"converted {kind} database {args.input} -> {args.output}")
+    extra = "".join(f" (and its fiber types -> {w})" for w in written[1:])
+    print(f"converted {kind} database {args.input} -> {args.output}{extra}")
     return 0
 
 
@@ -92,10 +95,36 @@ def main(argv=None) -> int:
         return 2
     try:
         return int(args.func(args) or 0)
-    except (VMError, OSError, ValueError, KeyError) as e:
-        msg = e.args[0] if isinstance(e, KeyError) and e.args else e
-        print(f"virtual-muscle {args.command}: error: {msg}", file=sys.stderr)
+    except KeyboardInterrupt:
+        print(f"virtual-muscle {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except BaseException as e:     # one line on stderr, exit 1, never a traceback (SPEC 8)
+        if isinstance(e, SystemExit):
+            raise
+        print(f"virtual-muscle {args.command}: error: {error_line(e, args)}", file=sys.stderr)
         return 1
+
+
+def error_line(e: BaseException, args=None) -> str:
+    """One line describing *e*, naming the file where the error does not."""
+    if isinstance(e, KeyError) and e.args:
+        msg = f"missing {e.args[0]!r}"
+    elif isinstance(e, (VMError, OSError, ValueError)):
+        msg = str(e)
+    elif isinstance(e, RecursionError):
+        msg = "the input is nested too deeply"
+    elif isinstance(e, MemoryError):
+        msg = "out of memory reading the input"
+    else:
+        msg = f"{type(e).__name__}: {e}"
+    if isinstance(e, OSError) and e.filename and str(e.filename) not in msg:
+        msg = f"{e.filename}: {msg}"
+    files = [str(v) for k, v in vars(args or object()).items() if k in ("file", "input", "db", "output")
+             and isinstance(v, str)]
+    if files and not any(f in msg for f in files):
+        msg = f"{files[0]}: {msg}"
+    msg = " ".join(msg.split())
+    return msg[:2000]
 
 
 if __name__ == "__main__":

@@ -43,12 +43,24 @@ def open_model(db_path, muscle: str, recruitment=None, fiber_types=None):
 
 
 def read_input_csv(path) -> dict:
-    """Columns time (s), length (m), activation and optional frequency (pps)."""
+    """Columns time (s), length (m), activation and optional frequency (pps).
+
+    UTF-8 with or without a byte-order mark; numbers in decimal notation
+    ("1_5" is refused); the file must be a regular file under the size limit.
+    """
+    import io as _io
+
+    from .fibertypes import _NUMBER_TEXT
+    from .io import read_file_bytes
+    data = read_file_bytes(path, "CSV file")
     try:
-        with open(path, newline="", encoding="utf-8") as f:
-            rows = list(csv.reader(f))
+        text = data.decode("utf-8-sig")
     except UnicodeDecodeError:
-        raise CLIError(f"{path}: not a text CSV file") from None
+        raise CLIError(f"{path}: not a UTF-8 text CSV file") from None
+    try:
+        rows = list(csv.reader(_io.StringIO(text, newline="")))
+    except csv.Error as e:
+        raise CLIError(f"{path}: not a readable CSV file ({e})") from None
     if not rows:
         raise CLIError(f"{path}: empty CSV file; expected a header row with time,length,activation")
     header = [h.strip().lower() for h in rows[0]]
@@ -62,11 +74,10 @@ def read_input_csv(path) -> dict:
         if not row or all(not x.strip() for x in row):
             continue
         for c, j in cols.items():
-            try:
-                data[c].append(float(row[j]))
-            except (IndexError, ValueError):
-                raise CLIError(f"{path}: line {k}: column {c!r} is not a number ({row[j] if j < len(row) else ''!r})") \
-                    from None
+            cell = row[j].strip() if j < len(row) else ""
+            if not _NUMBER_TEXT.fullmatch(cell):
+                raise CLIError(f"{path}: line {k}: column {c!r} is not a number ({cell!r})")
+            data[c].append(float(cell))
     if not data["time"]:
         raise CLIError(f"{path}: no data rows")
     out = {c: np.asarray(v, dtype=float) for c, v in data.items()}
@@ -74,6 +85,12 @@ def read_input_csv(path) -> dict:
     if len(t) > 1 and not np.all(np.diff(t) > 0):
         k = int(np.flatnonzero(np.diff(t) <= 0)[0]) + 1
         raise CLIError(f"{path}: time must be strictly increasing (data row {k + 1}: {t[k]!r} after {t[k - 1]!r})")
+    from .model.inputs import check_trace
+    from .model.spec import ModelError
+    try:
+        check_trace(t, out["length"], out["activation"], out.get("frequency"))
+    except ModelError as e:
+        raise CLIError(f"{path}: {e}") from None
     return out
 
 
@@ -111,22 +128,90 @@ class Progress:
 
 # -- subcommands -----------------------------------------------------------------------
 
+#: A run expected to take longer than this (s) shows its progress on stderr.
+PROGRESS_AFTER_S = 2.0
+#: Rough cost of the fast mode per internal step and unit (s), for that estimate.
+COST_PER_STEP_UNIT_S = 1.5e-7
+
+
+def expected_seconds(model, time) -> float:
+    """A rough estimate of the fast mode's run time over *time* (s)."""
+    span = float(time[-1] - time[0]) if len(time) > 1 else 0.0
+    steps = span / model.hmax + len(time)
+    return steps * (model.spec.n_units + 2) * COST_PER_STEP_UNIT_S
+
+
+def simulate_with_progress(model, time, length, activation, frequency=None, progress=None, chunks=50):
+    """``model.simulate`` in pieces (each continuing from the last one's
+    state, so the result is the same run), calling ``progress(fraction)``."""
+    n = len(time)
+    if progress is None or n < 3:
+        return model.simulate(time, length, activation, frequency)
+    edges = np.unique(np.linspace(0, n - 1, min(chunks, n - 1) + 1).round().astype(int))
+    parts, state = [], None
+    for a, b in zip(edges[:-1], edges[1:]):
+        sl = slice(a, b + 1)
+        r = model.simulate(time[sl], length[sl], activation[sl], None if frequency is None else frequency[sl],
+                           state=state)
+        state = model.get_state()
+        parts.append(r if not parts else _drop_first(r))
+        progress((b - edges[0]) / max(edges[-1] - edges[0], 1))
+    return _join(model, parts, time)
+
+
+def _drop_first(r):
+    from dataclasses import replace
+    return replace(r, **{c: getattr(r, c)[1:] for c in r.COLUMNS},
+                   frequency=None if r.frequency is None else r.frequency[1:])
+
+
+def _join(model, parts, time):
+    from dataclasses import replace
+    from .model.model import _ranges
+    cols = {c: np.concatenate([getattr(p, c) for p in parts]) for c in parts[0].COLUMNS}
+    freq = None if parts[0].frequency is None else np.concatenate([p.frequency for p in parts])
+    warnings = [w for p in parts for w in p.warnings if not w.startswith("fascicle length outside")]
+    rng = _ranges(cols["time"], cols["fascicle_length"])
+    if rng:
+        warnings.append("fascicle length outside 0.5..1.8 L0 during " + ", ".join(f"{a:g}-{b:g} s" for a, b in rng))
+    return replace(parts[0], **cols, frequency=freq, out_of_range=bool(rng), out_of_range_intervals=rng,
+                   warnings=list(dict.fromkeys(warnings)))
+
+
 def _simulate(args) -> int:
+    from .preprocess import activation_power, smooth_length
     model = open_model(args.db, args.muscle, args.recruitment, args.fiber_types)
     data = read_input_csv(args.input)
     freq = data.get("frequency")
     if model.needs_frequency and freq is None:
         raise CLIError(f"{args.input}: Intramuscular FES needs a 'frequency' column (pps)")
-    r = model.simulate(data["time"], data["length"], data["activation"], freq)
+    length, activation = data["length"], data["activation"]
+    try:
+        if args.smooth_length is not None:
+            length = smooth_length(data["time"], length, args.smooth_length)
+        if args.activation_exponent is not None:
+            activation = activation_power(activation, args.activation_exponent)
+    except VMError as e:
+        raise CLIError(f"{args.input}: {e}") from None
+    progress = None
+    if expected_seconds(model, data["time"]) > PROGRESS_AFTER_S:
+        progress = Progress(f"simulating {model.name}")
+    r = simulate_with_progress(model, data["time"], length, activation, freq, progress)
     write_columns_csv(args.output, {c: getattr(r, c) for c in OUT_COLUMNS})
-    for (a, b) in getattr(r, "out_of_range_intervals", []) or []:
-        print(f"warning: fascicle length outside 0.5..1.8 L0 from t = {a:g} s to {b:g} s", file=sys.stderr)
+    for w in r.warnings:
+        print(f"warning: {args.input}: {w}", file=sys.stderr)
     print(f"simulated {model.name} ({model.strategy}, {len(r.time)} samples) -> {args.output}")
     return 0
 
 
 def _export(args) -> int:
     from .io import detect_kind, load
+    from .model.export import EXPORT_EXTENSIONS
+    ext = os.path.splitext(args.output)[1].lower()
+    if ext not in EXPORT_EXTENSIONS:
+        raise CLIError(f"{args.output}: export writes a .json model file or a .fmu FMU (-o NAME.json or NAME.fmu)")
+    if ext == ".fmu" and len(args.muscle) != 1:
+        raise CLIError(f"{args.output}: an FMU holds one muscle; name exactly one --muscle")
     if detect_kind(args.db) != "muscles":
         raise CLIError(f"{args.db}: export needs a muscle database")
     mdb = load(args.db, fiber_types=args.fiber_types)
@@ -135,7 +220,7 @@ def _export(args) -> int:
         raise CLIError(f"{args.db}: no muscle {', '.join(map(repr, missing))}; it has "
                        f"{', '.join(repr(n) for n in mdb.names() if n)}")
     import vm_core.model as vm_model
-    warnings = vm_model.export_models(mdb, args.muscle, args.output, recruitment=args.recruitment)
+    warnings = vm_model.export_file(mdb, args.muscle, args.output, recruitment=args.recruitment)
     for w in warnings:
         print(f"warning: {w}", file=sys.stderr)
     print(f"exported {', '.join(args.muscle)} -> {args.output}")
@@ -202,12 +287,18 @@ def register(sub) -> None:
                    "fascicle_length (L0), fascicle_velocity (L0/s)")
     s.add_argument("--recruitment", choices=STRATEGY_CHOICES, help="default: the database's strategy")
     s.add_argument("--fiber-types", help="fiber-type database (overrides the stored one)")
+    s.add_argument("--smooth-length", type=float, metavar="HZ",
+                   help="low-pass the length column first (zero-phase 2nd-order Butterworth; evenly spaced rows, "
+                        "cut-off below half the row rate)")
+    s.add_argument("--activation-exponent", type=float, metavar="X",
+                   help="replace activation u by u^X first (0 < X <= 1; the manual suggests 1/2, or 1/3 below "
+                        "5 units per type)")
     s.set_defaults(func=_simulate)
 
     e = sub.add_parser("export", help="write muscles as a self-contained runnable model file")
     e.add_argument("db", help="muscle database (.json/.mat)")
     e.add_argument("--muscle", required=True, action="append", help="muscle name (repeat for several)")
-    e.add_argument("-o", "--output", required=True, help="model file (.json)")
+    e.add_argument("-o", "--output", required=True, help="model file (.json) or FMU (.fmu, one muscle)")
     e.add_argument("--recruitment", choices=STRATEGY_CHOICES, help="default: the database's strategy")
     e.add_argument("--fiber-types", help="fiber-type database (overrides the stored one)")
     e.set_defaults(func=_export)

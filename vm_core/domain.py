@@ -52,9 +52,9 @@ PLAUSIBLE: dict[str, tuple[float, float, str, str]] = {
     "viscosity": (0.0, 0.1, "F0 s/L0", "viscosity"),
     "c1": (2.3, 230.0, "", "PE1 scale"),
     "k1": (0.0046, 0.46, "", "PE1 curvature"),
-    "Lr1": (0.117, 11.7, "Lmax", "PE1 rest length"),
+    "Lr1": (0.11, 12.0, "Lmax", "PE1 rest length"),
     "c2": (-0.2, 0.0, "", "PE2 scale"),
-    "k2": (-211.0, -1.87, "", "PE2 curvature"),
+    "k2": (-220.0, -1.8, "", "PE2 curvature"),
     "Lr2": (0.07, 7.9, "L0", "PE2 rest length"),
     "cT": (2.78, 278.0, "", "tendon scale"),
     "kT": (0.00047, 0.047, "", "tendon curvature"),
@@ -63,11 +63,11 @@ PLAUSIBLE: dict[str, tuple[float, float, str, str]] = {
     "mass": (0.1, 3000.0, "g", "mass"),
     "L0": (0.44, 150.0, "cm", "optimal fascicle length"),
     "L0T": (0.005, 350.0, "cm", "tendon length"),
-    "Lpath": (1.55, 404.0, "cm", "maximal path length"),
+    "Lpath": (1.5, 410.0, "cm", "maximal path length"),
     "Ur": (0.075, 0.999, "", "activation recruiting the last unit (Ur < 1 at entry)"),
     # derived geometry
     "L0T/L0": (0.005, 64.0, "", "tendon to fascicle length ratio"),
-    "Lmax": (0.1, 13.0, "L0", "maximal fascicle length (derived; 0.5..1.8 is plausible)"),
+    "Lmax": (0.1, 15.0, "L0", "maximal fascicle length (derived; 0.5..1.8 is plausible)"),
 }
 
 FIBER_RANGE_NAMES = ("f05", "fmin", "fmax", "FL_omega", "FL_beta", "FL_rho", "Vmax", "cV0", "cV1", "aV0",

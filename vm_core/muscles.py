@@ -452,14 +452,18 @@ class MuscleDatabase(NamedCollection):
             g = _finite_number("apportioning", "fractional increase", g)
             if not g > -1:
                 raise ValidationError("apportioning", "fractional increase", g, "must be > -1")
+        gg = g if method == "geometric" else 0.0
+        plan = []            # computed first: a refusal (e.g. a g that overflows) changes nothing
         for i in muscles:
             m = self.muscles[i]
             for ft in fiber_types:
                 if ft not in m.alloc and ft not in self.fiber_type_db:
                     continue
-                a = self._alloc_for_edit(m, ft)
-                a.method, a.g = method, (g if method == "geometric" else 0.0)
-                self._fill(a, ft)
+                a = m.alloc.get(ft) or Allocation()
+                plan.append((m, ft, apportion(method, a.fraction, a.n_units, self.rank(ft), gg, ft)))
+        for m, ft, units in plan:
+            a = self._alloc_for_edit(m, ft)
+            a.method, a.g, a.units = method, gg, units
 
     def add_muscle(self, muscle: Muscle | None = None, index: int | None = None) -> int:
         m = muscle.copy() if muscle is not None else Muscle()
@@ -579,6 +583,8 @@ class MuscleDatabase(NamedCollection):
         m = self.muscles[i]
         for attr in ("mass", "L0", "L0T", "Lpath", "Ur"):
             check_muscle_entry(m, attr, getattr(m, attr))
+        from .domain import check_general
+        check_general(self.general.to_dict(), "general parameters of the fiber-type database")
         lmax = self.derived(m).lmax
         if not lmax_buildable(lmax):
             raise ValidationError(m.label, "Lmax", lmax, "must be finite and > 0 L0: the path Lpath cannot "

@@ -8,7 +8,8 @@ from __future__ import annotations
 
 from .model import Model, SimResult
 from .spec import STRATEGIES, ModelError, ModelSpec, from_database, normalize_strategy
-from .export import MODEL_FORMAT, export_models, load_model, model_names, read_model_file, rebuild_models
+from .export import (EXPORT_EXTENSIONS, MODEL_FORMAT, export_file, export_fmu, export_models, load_model,
+                     model_names, read_model_file, rebuild_models)
 
 
 def build_model(muscle_db, name: str, recruitment: str | None = None, outputs=None,
@@ -46,7 +47,7 @@ def build_model(muscle_db, name: str, recruitment: str | None = None, outputs=No
 
 __all__ = ["Model", "SimResult", "ModelSpec", "ModelError", "STRATEGIES", "build_model", "from_database",
            "normalize_strategy", "export_models", "load_model", "model_names", "read_model_file",
-           "rebuild_models", "MODEL_FORMAT"]
+           "rebuild_models", "MODEL_FORMAT", "export_file", "export_fmu", "EXPORT_EXTENSIONS"]
 
 from .batch import simulate_batch  # noqa: E402
 

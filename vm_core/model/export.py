@@ -9,6 +9,7 @@ thresholds), its recruitment strategy and its chosen outputs::
 from __future__ import annotations
 
 import json
+import os
 
 from ..errors import FileFormatError
 from ..io.atomic import atomic_write_text
@@ -66,32 +67,65 @@ def export_models(mdb, names, path, recruitment=None, outputs=None) -> list[str]
     return warnings
 
 
+#: Extensions ``export`` writes (SPEC 8): the JSON model file, or an FMU.
+EXPORT_EXTENSIONS = (".json", ".fmu")
+
+
+def export_fmu(mdb, name: str, path, recruitment=None, outputs=None) -> list[str]:
+    """Write muscle *name* as an FMI 2.0 co-simulation FMU (SPEC 8).
+
+    The FMU writer is the ``fmu`` branch's (issue 10); it replaces this
+    function.  Until it is merged, .fmu export is refused with this message.
+    """
+    raise ModelError(f"{path}: writing an FMU (.fmu) is not available in this build of Virtual Muscle; "
+                     "export a .json model file")
+
+
+def export_file(mdb, names, path, recruitment=None, outputs=None) -> list[str]:
+    """Export by the extension of *path*: ``.json`` (a model file holding
+    *names*) or ``.fmu`` (exactly one muscle).  Any other extension is
+    refused before anything is written.  Returns the build checks' warnings."""
+    if isinstance(names, str):
+        names = [names]
+    ext = os.path.splitext(str(path))[1].lower()
+    if ext not in EXPORT_EXTENSIONS:
+        raise ModelError(f"{path}: export writes a .json model file or a .fmu FMU, not {ext or 'a file without extension'!r}")
+    if ext == ".fmu":
+        if len(names) != 1:
+            raise ModelError(f"{path}: an FMU holds one muscle; {len(names)} were named")
+        return export_fmu(mdb, names[0], path, recruitment=recruitment, outputs=outputs)
+    return export_models(mdb, names, path, recruitment=recruitment, outputs=outputs)
+
+
 def read_model_file(path) -> dict:
     """The parsed document of a model file, checked for its format."""
+    from ..io import format_version, parse_json_bytes, read_file_bytes
+    data = read_file_bytes(path, "model file")
     try:
-        with open(path, "rb") as f:
-            data = f.read()
-    except IsADirectoryError:
-        raise FileFormatError(path, "is a folder, not a model file") from None
-    try:
-        doc = json.loads(data.decode("utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError) as e:
-        raise FileFormatError(path, f"not a Virtual Muscle model file (unreadable JSON: {e})") from None
+        doc = parse_json_bytes(data, path, "model file")
+    except FileFormatError as e:
+        raise FileFormatError(path, f"not a Virtual Muscle model file ({e.reason})") from None
     if not isinstance(doc, dict) or doc.get("format") != MODEL_FORMAT:
         fmt = doc.get("format") if isinstance(doc, dict) else None
         hint = "; it is a database: open it with vm_core.load" if isinstance(fmt, str) and \
             fmt.startswith("virtual-muscle/") else ""
         raise FileFormatError(path, f"not a Virtual Muscle model file{hint}")
-    if not isinstance(doc.get("muscles"), list):
+    if not isinstance(doc.get("muscles"), list) or not doc["muscles"]:
         raise FileFormatError(path, "model file lists no muscles")
-    if doc.get("version", 1) > VERSION:
-        raise FileFormatError(path, f"written by a newer version (model format {doc.get('version')})")
+    for k, m in enumerate(doc["muscles"]):
+        if not isinstance(m, dict):
+            raise FileFormatError(path, f"muscles[{k}] = {m!r:.40} must be an object describing one muscle")
+    doc["version"] = format_version(doc.get("version", 1), path, VERSION, "model format")
     return doc
+
+
+def _entry_name(m) -> str:
+    return str(m.get("name", "")) if isinstance(m, dict) else repr(m)
 
 
 def model_names(path) -> list[str]:
     """Names of the muscles in model file *path*."""
-    return [str(m.get("name", "")) for m in read_model_file(path)["muscles"]]
+    return [_entry_name(m) for m in read_model_file(path)["muscles"]]
 
 
 def load_model(path, muscle: str | None = None, mode: str = "fast", initial: str = "equilibrium") -> Model:
@@ -107,7 +141,7 @@ def load_model(path, muscle: str | None = None, mode: str = "fast", initial: str
     """
     doc = read_model_file(path)
     entries = doc["muscles"]
-    names = [str(m.get("name", "")) for m in entries]
+    names = [_entry_name(m) for m in entries]
     if muscle is None:
         if len(entries) != 1:
             raise ModelError(f"{path} holds {len(entries)} muscles ({', '.join(names)}); name one with muscle=")
@@ -119,7 +153,7 @@ def load_model(path, muscle: str | None = None, mode: str = "fast", initial: str
     try:
         spec = ModelSpec.from_dict(entry)
     except (ModelError, ValueError) as e:
-        raise FileFormatError(path, f"damaged model of {entry.get('name')!r}: {e}") from None
+        raise FileFormatError(path, f"model of {_entry_name(entry)!r} refused: {e}") from None
     return Model(spec, initial=initial, mode=mode)
 
 
@@ -136,7 +170,7 @@ def rebuild_models(path, mdb, recruitment=None, outputs=None) -> dict:
     rebuilt, kept, new_entries = [], [], []
     specs = {}
     for entry in doc["muscles"]:
-        name = str(entry.get("name", ""))
+        name = _entry_name(entry)
         if name in mdb:
             spec = from_database(mdb, name, recruitment=recruitment,
                                  outputs=outputs if outputs is not None else entry.get("outputs"))
