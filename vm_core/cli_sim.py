@@ -130,15 +130,17 @@ class Progress:
 
 #: A run expected to take longer than this (s) shows its progress on stderr.
 PROGRESS_AFTER_S = 2.0
-#: Rough cost of the fast mode per internal step and unit (s), for that estimate.
-COST_PER_STEP_UNIT_S = 1.5e-7
+#: Rough cost of the fast mode per internal step (s): a base and a part per
+#: unit (measured: about 1.2 us per 1 ms step for 2 lumped units, 4 us for 60 units).
+COST_PER_STEP_S = 1.0e-6
+COST_PER_STEP_UNIT_S = 5.0e-8
 
 
 def expected_seconds(model, time) -> float:
     """A rough estimate of the fast mode's run time over *time* (s)."""
     span = float(time[-1] - time[0]) if len(time) > 1 else 0.0
     steps = span / model.hmax + len(time)
-    return steps * (model.spec.n_units + 2) * COST_PER_STEP_UNIT_S
+    return steps * (COST_PER_STEP_S + model.spec.n_units * COST_PER_STEP_UNIT_S)
 
 
 def simulate_with_progress(model, time, length, activation, frequency=None, progress=None, chunks=50):
