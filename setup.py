@@ -8,7 +8,7 @@ if sys.platform == "win32":
     cflags = ["/O2"]
     libs = []
 else:
-    cflags = ["-std=c99", "-O2"]     # no -ffast-math: NaN checks and reproducibility
+    cflags = ["-std=c99", "-O3", "-fno-math-errno"]   # no -ffast-math: NaN checks, reproducibility
     libs = ["m", "pthread"]
 
 setup(ext_modules=[Extension(

@@ -1,12 +1,23 @@
-"""Simulator speed figures (SPEC / issue 3). Run: python bench/bench_sim.py
+"""Simulator speed figures (issue 9). Run: python bench/bench_sim.py [options]
 
 A 2-fiber-type muscle (the manual's Appendix E muscle: human S 60 %, F 40 %,
-30 units each), 2 s simulated at 1 ms input rows, each fast figure beside the
-reference mode run in the same process.
+30 units each), 2 s simulated at 1 ms input rows. Each fast-mode figure is
+printed beside the reference mode run in the same process (a ratio), and
+while the numba kernel exists (``vm_core.model.kernel``) beside it too
+(C / numba).
+
+--first-result VENV   time `VENV/bin/virtual-muscle simulate` of the Appendix E
+                      muscle (Natural Discrete, 2 s at 1 ms) in a fresh process,
+                      three times; VENV is a new virtual environment with the
+                      package installed (python3 -m venv VENV && VENV/bin/pip
+                      install .). The first run is the "first result".
+--no-reference        skip the (slow) reference runs
 """
+import argparse
 import os
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -14,40 +25,136 @@ import numpy as np
 
 from benchutil import ROOT, best  # noqa: E402  (puts the repository on sys.path)
 
+
+def best_cpu(fn, repeat=7):
+    """The shortest of *repeat* CPU times (this process) of fn(), in s: on a
+    machine shared with other jobs, steadier than wall time."""
+    ts = []
+    for _ in range(repeat):
+        t0 = time.process_time()
+        fn()
+        ts.append(time.process_time() - t0)
+    return min(ts)
+
 from tests.core.model_fixtures import appendix_e_db  # noqa: E402
 from vm_core.model import build_model, simulate_batch  # noqa: E402
 
+STRATS = ("natural-discrete-bc", "natural-discrete", "natural-continuous", "intramuscular-fes")
+
+try:                                    # the numba kernel, while it exists
+    from vm_core.model import kernel as NK  # noqa: E402
+except ImportError:
+    NK = None
+
+
+def _numba_run(m, t, lmt, u, f):
+    G, TP, UT, UP, UTHR = m.G, m.TP, m.UT, m.UP, m.UTHR
+    n = t.shape[0]
+    y = NK.init_state(G, TP, UT, lmt[0] * 100.0, True)
+    plan = np.zeros(NK.PLAN_SIZE)
+    A = np.zeros(NK.work_size(TP.shape[0], UT.shape[0]))
+    of, oL, oV = np.empty(n), np.empty(n), np.empty(n)
+    NK.fast_run(t, lmt * 100.0, np.clip(u, 0, 1), f, y, G, TP, UT, UP, UTHR, m.hmax,
+                of, oL, oV, plan, A)
+    return of
+
+
+def first_result(venv):
+    """Wall time of `virtual-muscle simulate` in a fresh process of *venv*."""
+    exe = Path(venv) / ("Scripts" if os.name == "nt" else "bin") / "virtual-muscle"
+    with tempfile.TemporaryDirectory(prefix="vm-bench-") as d:
+        db = Path(d) / "appe.json"
+        appendix_e_db(30).save(db)
+        t = np.arange(0.0, 2.0 + 1e-9, 1e-3)
+        u = 0.5 - 0.5 * np.cos(2 * np.pi * 2 * t)
+        rows = "\n".join(f"{a:.4f},0.16,{b:.6f}" for a, b in zip(t, u))
+        inp = Path(d) / "in.csv"
+        inp.write_text("time,length,activation\n" + rows + "\n")
+        walls = []
+        for _ in range(3):
+            t0 = time.perf_counter()
+            out = subprocess.run([str(exe), "simulate", str(db), "--muscle", "AppE", "--input",
+                                  str(inp), "--output", str(Path(d) / "out.csv"),
+                                  "--recruitment", "natural-discrete"],
+                                 capture_output=True, text=True)
+            walls.append(time.perf_counter() - t0)
+            if out.returncode != 0:
+                print("first result: failed:", out.stderr.strip()[-300:])
+                return
+    print(f"first result in a fresh install ({venv}): `virtual-muscle simulate`, 2 s of "
+          f"the Appendix E muscle, Natural Discrete: {walls[0]:.2f} s wall, process start "
+          f"included (then {walls[1]:.2f}, {walls[2]:.2f} s)")
+
 
 def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--first-result", metavar="VENV")
+    ap.add_argument("--no-reference", action="store_true")
+    args = ap.parse_args()
     mdb = appendix_e_db(30)
     t = np.arange(0.0, 2.0 + 1e-9, 1e-3)
     u = 0.5 - 0.5 * np.cos(2 * np.pi * 2 * t)
     lmt = np.full_like(t, 0.16)
+    f = np.full_like(t, 20.0)
     print(f"muscle: 2 fiber types x 30 units, {len(t) - 1} input rows of 1 ms, 2 s simulated")
-    print(f"{'strategy':22s} {'fast (ms)':>10s} {'reference (s)':>14s} {'ratio':>8s}")
-    fig = {}
-    for s in ("natural-discrete-bc", "natural-discrete", "natural-continuous", "intramuscular-fes"):
+    if hasattr(os, "getloadavg"):
+        print("load average at start: %.1f %.1f %.1f" % os.getloadavg())
+    print("fast: best wall time of 7 [best CPU time of 7]; reference: one run")
+    print(f"{'strategy':22s} {'fast (ms)':>16s} {'reference (s)':>14s} {'ratio':>8s}"
+          + (f" {'numba (ms)':>17s} {'C/numba':>8s}" if NK else ""))
+    for s in STRATS:
         m = build_model(mdb, "AppE", recruitment=s)
-        f = np.full_like(t, 20.0)
-        m.simulate(t, lmt, u, f)    # compile / load the cache
-        tf = best(lambda: m.simulate(t, lmt, u, f))
-        r = build_model(mdb, "AppE", recruitment=s, mode="reference")
-        t0 = time.perf_counter()
-        r.simulate(t, lmt, u, f)
-        tr = time.perf_counter() - t0
-        fig[s] = (tf, tr)
-        print(f"{s:22s} {tf * 1e3:10.2f} {tr:14.2f} {tr / tf:8.0f}x")
+        m.simulate(t, lmt, u, f)
+        tf = best(lambda: m.simulate(t, lmt, u, f), 7)
+        cf = best_cpu(lambda: m.simulate(t, lmt, u, f))
+        line = f"{s:22s} {tf * 1e3:7.2f} [{cf * 1e3:6.2f}]"
+        if args.no_reference:
+            line += f" {'-':>14s} {'-':>8s}"
+        else:
+            r = build_model(mdb, "AppE", recruitment=s, mode="reference")
+            t0 = time.perf_counter()
+            r.simulate(t, lmt, u, f)
+            tr = time.perf_counter() - t0
+            line += f" {tr:14.2f} {tr / tf:7.0f}x"
+        if NK:
+            d = np.max(np.abs(_numba_run(m, t, lmt, u, f) - m.simulate(t, lmt, u, f).force_f0))
+            assert d < 1e-9, f"C and numba differ by {d:.3g} F0"
+            tn = best(lambda: _numba_run(m, t, lmt, u, f), 7)
+            cn = best_cpu(lambda: _numba_run(m, t, lmt, u, f))
+            line += (f" {tn * 1e3:8.2f} [{cn * 1e3:6.2f}] {tf / tn:4.2f} [{cf / cn:4.2f}]"
+                     f"  max |C - numba| {d:.1e} F0")
+        print(line)
     # step loop from Python
     for s in ("natural-discrete", "natural-continuous"):
         m = build_model(mdb, "AppE", recruitment=s)
-        m.reset(0.16)
-        m.step(1e-3, 0.16, 0.5)
-        n = 2000
-        t0 = time.perf_counter()
-        for k in range(n):
-            m.step(1e-3, 0.16, u[k])
-        ts = (time.perf_counter() - t0) / n
-        print(f"step(dt=1 ms) from Python, {s}: {ts * 1e6:.1f} us per call")
+
+        def loop(n=2000):
+            m.reset(0.16)
+            step = m.step
+            for k in range(1, n + 1):
+                step(1e-3, 0.16, u[k])
+        loop()
+        ts = best(loop, 5) / 2000
+        cs = best_cpu(loop, 5) / 2000
+        line = f"step(dt=1 ms) from Python, {s}: {ts * 1e6:.2f} us per call [CPU {cs * 1e6:.2f}]"
+        if NK:
+            G, TP, UT, UP, UTHR = m.G, m.TP, m.UT, m.UP, m.UTHR
+            nt = TP.shape[0]
+
+            def nloop(n=2000):
+                y = NK.init_state(G, TP, UT, 16.0, True)
+                plan = np.zeros(NK.PLAN_SIZE)
+                A = np.zeros(NK.work_size(nt, UT.shape[0]))
+                dA, C, dC = np.zeros(2 * nt), np.zeros(2 * nt), np.zeros(2 * nt)
+                for k in range(1, n + 1):
+                    NK.fast_advance(1e-3, 16.0, 16.0, u[k - 1], u[k], 0.0, 0.0, y, G, TP, UT,
+                                    UP, UTHR, 1e-3, A, dA, C, dC, plan)
+            nloop()
+            tn = best(nloop, 5) / 2000
+            cn = best_cpu(nloop, 5) / 2000
+            line += (f" (numba fast_advance alone: {tn * 1e6:.2f} us [CPU {cn * 1e6:.2f}], "
+                     f"C/numba {ts / tn:.2f} [{cs / cn:.2f}])")
+        print(line)
     # batch
     nc = build_model(mdb, "AppE", recruitment="natural-continuous")
     ms = [nc] * 1000
@@ -57,12 +164,11 @@ def main():
           f"({os.cpu_count()} cores)")
     nd = build_model(mdb, "AppE", recruitment="natural-discrete")
     ms = [nd] * 40
-    simulate_batch(ms[:2], t, lmt, u, threads=1)
     t1 = best(lambda: simulate_batch(ms, t, lmt, u, threads=1), 3)
     t2 = best(lambda: simulate_batch(ms, t, lmt, u, threads=2), 3)
     print(f"batch natural-discrete, 40 muscles: 1 thread {t1:.2f} s, 2 threads {t2:.2f} s, "
           f"speed-up {t1 / t2:.2f}x")
-    # fresh process, compilation cached
+    # a fresh process of this checkout (its in-place build)
     code = ("import time; t0 = time.perf_counter(); import sys; sys.path.insert(0, %r);"
             "import numpy as np; from tests.core.model_fixtures import appendix_e_db;"
             "from vm_core.model import build_model;"
@@ -73,8 +179,10 @@ def main():
     t0 = time.perf_counter()
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     wall = time.perf_counter() - t0
-    print(f"fresh process to first result (cached compilation): {wall:.2f} s wall "
+    print(f"fresh process of this checkout to first result: {wall:.2f} s wall "
           f"({out.stdout.strip() or out.stderr.strip()[-200:]} s inside Python)")
+    if args.first_result:
+        first_result(args.first_result)
 
 
 if __name__ == "__main__":

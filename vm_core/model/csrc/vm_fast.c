@@ -12,7 +12,6 @@
 #include <string.h>
 #include "vm_internal.h"
 
-#define VM_LN2 0.6931471805599453
 #define VM_GAMMA 0.29289321881345254   /* SDIRK2: 1 - 1/sqrt(2) */
 
 /* ---- exact unit filter pieces (SPEC 4 "rise and fall") ---- */
@@ -89,18 +88,20 @@ VM_INLINE void cascade_m(double *fint, double *feff, double g0, double sl, doubl
     dk->T = 0.0; dk->x = 0.0; dk->a = 1.0;
 }
 
-/* Af = 1 - exp(-x^nf) for x > 0 (SPEC 4): Af, 1 - Af, q = x^nf, log x (the
- * smaller of Af and 1 - Af computed directly, the other as its complement) */
+/* Af = 1 - exp(-x^nf) for x > 0 (SPEC 4): Af, 1 - Af, q = x^nf, log x.
+ * 1 - Af = exp(-q) directly and Af as its complement: Af's absolute error
+ * stays below 2e-16 (its relative error is large only where Af itself is
+ * below 1e-12, far below anything the force can show), and exp is about
+ * three times cheaper than expm1 */
 VM_INLINE double af_from_x(double x, double nf, double *om, double *q, double *lz)
 {
-    double arg, af;
+    double arg;
     *lz = log(x);
     arg = nf * *lz;
     if (arg > VM_EXP_MAX) arg = VM_EXP_MAX;
     *q = exp(arg);
-    if (*q < VM_LN2) { af = -expm1(-*q); *om = 1.0 - af; }
-    else { *om = exp(-*q); af = 1.0 - *om; }
-    return af;
+    *om = exp(-*q);
+    return 1.0 - *om;
 }
 
 /* Af and 1 - Af of one unit from f_eff, S, Y (SPEC 4): nf at the unit's own
@@ -133,7 +134,7 @@ typedef struct {
  * (frozen over the unit interval), tfr while off, the fall one tfall; su the
  * activation's slope, kk the envelope's slope in U. *om: 1 - Af (for the
  * effective length), updated where Af is re-evaluated. */
-static void advance_piece(int bc, double *fint, double *feff, double Su, double Ya,
+VM_INLINE void advance_piece(int bc, double *fint, double *feff, double Su, double Ya,
                           double leff, double ua, double ub, double su, double tau,
                           double thr, double kk, const type_consts *tc, double triseT,
                           double tfall, decay *dk, double *om)
