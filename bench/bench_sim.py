@@ -2,9 +2,9 @@
 
 A 2-fiber-type muscle (the manual's Appendix E muscle: human S 60 %, F 40 %,
 30 units each), 2 s simulated at 1 ms input rows. Each fast-mode figure is
-printed beside the reference mode run in the same process (a ratio), and
-while the numba kernel exists (``vm_core.model.kernel``) beside it too
-(C / numba).
+printed beside the reference mode run in the same process (a ratio).
+(Until the numba kernel was deleted, this script also ran it beside the C
+kernel: see git history and the README for those ratios.)
 
 --first-result VENV   time `VENV/bin/virtual-muscle simulate` of the Appendix E
                       muscle (Natural Discrete, 2 s at 1 ms) in a fresh process,
@@ -40,24 +40,6 @@ from tests.core.model_fixtures import appendix_e_db  # noqa: E402
 from vm_core.model import build_model, simulate_batch  # noqa: E402
 
 STRATS = ("natural-discrete-bc", "natural-discrete", "natural-continuous", "intramuscular-fes")
-
-try:                                    # the numba kernel, while it exists
-    from vm_core.model import kernel as NK  # noqa: E402
-except ImportError:
-    NK = None
-
-
-def _numba_run(m, t, lmt, u, f):
-    G, TP, UT, UP, UTHR = m.G, m.TP, m.UT, m.UP, m.UTHR
-    n = t.shape[0]
-    y = NK.init_state(G, TP, UT, lmt[0] * 100.0, True)
-    plan = np.zeros(NK.PLAN_SIZE)
-    A = np.zeros(NK.work_size(TP.shape[0], UT.shape[0]))
-    of, oL, oV = np.empty(n), np.empty(n), np.empty(n)
-    NK.fast_run(t, lmt * 100.0, np.clip(u, 0, 1), f, y, G, TP, UT, UP, UTHR, m.hmax,
-                of, oL, oV, plan, A)
-    return of
-
 
 def first_result(venv):
     """Wall time of `virtual-muscle simulate` in a fresh process of *venv*."""
@@ -100,8 +82,7 @@ def main():
     if hasattr(os, "getloadavg"):
         print("load average at start: %.1f %.1f %.1f" % os.getloadavg())
     print("fast: best wall time of 7 [best CPU time of 7]; reference: one run")
-    print(f"{'strategy':22s} {'fast (ms)':>16s} {'reference (s)':>14s} {'ratio':>8s}"
-          + (f" {'numba (ms)':>17s} {'C/numba':>8s}" if NK else ""))
+    print(f"{'strategy':22s} {'fast (ms)':>16s} {'reference (s)':>14s} {'ratio':>8s}")
     for s in STRATS:
         m = build_model(mdb, "AppE", recruitment=s)
         m.simulate(t, lmt, u, f)
@@ -116,13 +97,6 @@ def main():
             r.simulate(t, lmt, u, f)
             tr = time.perf_counter() - t0
             line += f" {tr:14.2f} {tr / tf:7.0f}x"
-        if NK:
-            d = np.max(np.abs(_numba_run(m, t, lmt, u, f) - m.simulate(t, lmt, u, f).force_f0))
-            assert d < 1e-9, f"C and numba differ by {d:.3g} F0"
-            tn = best(lambda: _numba_run(m, t, lmt, u, f), 7)
-            cn = best_cpu(lambda: _numba_run(m, t, lmt, u, f))
-            line += (f" {tn * 1e3:8.2f} [{cn * 1e3:6.2f}] {tf / tn:4.2f} [{cf / cn:4.2f}]"
-                     f"  max |C - numba| {d:.1e} F0")
         print(line)
     # step loop from Python
     for s in ("natural-discrete", "natural-continuous"):
@@ -137,23 +111,6 @@ def main():
         ts = best(loop, 5) / 2000
         cs = best_cpu(loop, 5) / 2000
         line = f"step(dt=1 ms) from Python, {s}: {ts * 1e6:.2f} us per call [CPU {cs * 1e6:.2f}]"
-        if NK:
-            G, TP, UT, UP, UTHR = m.G, m.TP, m.UT, m.UP, m.UTHR
-            nt = TP.shape[0]
-
-            def nloop(n=2000):
-                y = NK.init_state(G, TP, UT, 16.0, True)
-                plan = np.zeros(NK.PLAN_SIZE)
-                A = np.zeros(NK.work_size(nt, UT.shape[0]))
-                dA, C, dC = np.zeros(2 * nt), np.zeros(2 * nt), np.zeros(2 * nt)
-                for k in range(1, n + 1):
-                    NK.fast_advance(1e-3, 16.0, 16.0, u[k - 1], u[k], 0.0, 0.0, y, G, TP, UT,
-                                    UP, UTHR, 1e-3, A, dA, C, dC, plan)
-            nloop()
-            tn = best(nloop, 5) / 2000
-            cn = best_cpu(nloop, 5) / 2000
-            line += (f" (numba fast_advance alone: {tn * 1e6:.2f} us [CPU {cn * 1e6:.2f}], "
-                     f"C/numba {ts / tn:.2f} [{cs / cn:.2f}])")
         print(line)
     # batch
     nc = build_model(mdb, "AppE", recruitment="natural-continuous")

@@ -20,7 +20,7 @@ _MODEL_NAMES = ("build_model", "load_model", "export_models", "rebuild_models", 
 
 
 def __getattr__(name):
-    # The simulator pulls in numba; import it only when asked for.
+    # The simulator (scipy, the C kernel) is imported only when asked for.
     if name in _MODEL_NAMES:
         from . import model
         return getattr(model, name)

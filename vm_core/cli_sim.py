@@ -1,6 +1,6 @@
 """The simulator's subcommands of ``virtual-muscle``: simulate, export, plot.
 
-Registered by :mod:`vm_core.cli`; the simulator (numba) is imported only when
+Registered by :mod:`vm_core.cli`; the simulator (scipy, the C kernel) is imported only when
 one of them runs, and ``plot`` imports its Qt renderer only for pictures.
 """
 from __future__ import annotations

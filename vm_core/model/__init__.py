@@ -33,9 +33,10 @@ def build_model(muscle_db, name: str, recruitment: str | None = None, outputs=No
         Initial fascicle length: the exact passive equilibrium, or the
         original's closed-form guess.
     mode : {"fast", "reference"}
-        Compiled fixed-step integration, or scipy's Radau with an analytic
-        Jacobian at tight tolerances (scipy BDF by default: Radau can stall
-        at the exact resting equilibrium, SPEC 5).
+        The C kernel's fixed-step scheme (internal step <= 1 ms), or scipy's
+        BDF on the C kernel's full right-hand side with its analytic
+        Jacobian at tight tolerances (``method="Radau"`` is accepted too,
+        but Radau can stall at the exact resting equilibrium, SPEC 5).
     options
         Passed to :class:`Model`: ``hmax`` (fast-mode internal step, s;
         default 1 ms), ``rtol``, ``atol``, ``method`` (reference mode).
