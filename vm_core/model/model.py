@@ -94,7 +94,8 @@ class Model:
 
     Use ``simulate`` for whole traces, ``reset``/``step`` for control loops.
     ``mode`` is 'fast' (compiled fixed step, default) or 'reference'
-    (scipy Radau, analytic Jacobian, tight tolerances).
+    (scipy BDF, analytic Jacobian, tight tolerances; restarted at every
+    input switch, Radau where BDF cannot finish a piece).
     """
 
     def __init__(self, spec: ModelSpec, initial="equilibrium", mode="fast",
@@ -285,24 +286,112 @@ class Model:
                          warnings=warnings)
 
     def _reference(self, time, lmt, u, freq, y0):
+        """scipy BDF (or ``self.method``) with the analytic Jacobian, restarted at
+        every instant where an input crosses a switch of the right-hand side
+        (a recruitment threshold: the envelope jumps from 0 to Fmin; FES: the
+        sag switch f/f0.5 = 0.1 and U > 0). Each piece evaluates the inputs
+        strictly inside it, so its first step already sees the new branch: a
+        unit recruited from rest sits exactly on the rise/fall switch
+        (f_int = f_eff = 0), and a predictor from before the jump puts Newton
+        on the fall branch, then the rise one; when the fall time constant is
+        more than about twice the rise one (short fascicles: Tf1 L^2 against
+        Tf3 / L) Newton diverges at every step size and BDF ends with
+        "Required step size is less than spacing between numbers". A piece
+        the method cannot finish within its effort cap is redone with Radau."""
         from scipy.integrate import solve_ivp
         G, TP, UT, UP, UTHR = self.G, self.TP, self.UT, self.UP, self.UTHR
         n = time.shape[0]
         if n == 1:
             fse = K.tendon(G, lmt[0], y0[0])[0]
             return np.array([fse]), np.array([y0[0]]), np.array([y0[1]]), y0
+        calls = [0, 0]      # right-hand side calls of this piece, its cap
+
+        class _Stalled(Exception):
+            pass
 
         def fun(t, y):
+            calls[0] += 1
+            if calls[0] > calls[1]:
+                raise _Stalled
+            t = lo_hi[0] if t < lo_hi[0] else (lo_hi[1] if t > lo_hi[1] else t)
             return K.ref_rhs(t, y, time, lmt, u, freq, G, TP, UT, UP, UTHR)
 
         def jac(t, y):
+            t = lo_hi[0] if t < lo_hi[0] else (lo_hi[1] if t > lo_hi[1] else t)
             return K.ref_jac(t, y, time, lmt, u, freq, G, TP, UT, UP, UTHR)
         dtmin = float(np.min(np.diff(time)))
-        sol = solve_ivp(fun, (time[0], time[-1]), y0, method=self.method, jac=jac,
-                        t_eval=time, rtol=self.rtol, atol=self.atol,
-                        max_step=min(1e-3, dtmin), first_step=min(1e-6, dtmin))
-        if sol.status != 0 or sol.y.shape[1] != n:
-            raise ModelError(f"reference solver failed: {sol.message}")
-        Y = sol.y
-        of = np.array([K.tendon(G, lmt[k], Y[0, k])[0] for k in range(n)])
+        cuts = _switch_times(self.spec.strategy, time, u, freq, UTHR, TP[:, K.T_F05])
+        edges = np.concatenate(([time[0]], cuts, [time[-1]]))
+        Y = np.empty((y0.shape[0], n))
+        Y[:, 0] = y0
+        y = np.array(y0, dtype=float)
+        k = 1           # next sample to fill
+        lo_hi = [0.0, 0.0]
+        for a, b in zip(edges[:-1], edges[1:]):
+            kb = int(np.searchsorted(time, b, side="right"))
+            t_eval = time[k:kb]
+            if t_eval.shape[0] == 0 or t_eval[-1] < b:
+                t_eval = np.concatenate((t_eval, [b]))
+            span = b - a
+            d = min(1e-12 * max(1.0, abs(a), abs(b)), 0.25 * span)
+            lo_hi[0], lo_hi[1] = a + d, b - d
+            sol = None
+            for method in dict.fromkeys((self.method, "Radau")):
+                calls[0] = 0
+                calls[1] = int(20000 + 1e6 * span)
+                try:
+                    sol = solve_ivp(fun, (a, b), y, method=method, jac=jac, t_eval=t_eval,
+                                    rtol=self.rtol, atol=self.atol,
+                                    max_step=min(1e-3, dtmin, span),
+                                    first_step=min(1e-6, dtmin, span))
+                except _Stalled:
+                    sol = None
+                    msg = f"no result within {calls[1]} right-hand side calls"
+                    continue
+                if sol.status == 0 and sol.y.shape[1] == t_eval.shape[0]:
+                    break
+                msg = sol.message
+                sol = None
+            if sol is None:
+                raise ModelError(f"reference solver failed between t = {a:.9g} s and "
+                                 f"{b:.9g} s: {msg}")
+            m = kb - k
+            Y[:, k:kb] = sol.y[:, :m]
+            y = sol.y[:, -1].copy()
+            k = kb
+        of = np.array([K.tendon(G, lmt[j], Y[0, j])[0] for j in range(n)])
         return of, Y[0].copy(), Y[1].copy(), Y[:, -1].copy()
+
+
+SWITCH_MERGE = 1e-9     # s: input switches closer than this are one restart
+
+
+def _switch_times(strategy, time, u, freq, uthr, f05):
+    """Times strictly inside the run where the piecewise linear inputs cross a
+    switch of the right-hand side (see ``Model._reference``), sorted; switches
+    closer than SWITCH_MERGE to each other or to the ends are merged."""
+    if strategy == "intramuscular-fes":
+        levels = [(u, 0.0, True)] + [(freq / f, 0.1, True) for f in np.unique(f05)]
+    else:
+        levels = [(u, float(x), False) for x in np.unique(uthr) if x < 1.0]
+    out = []
+    dt = np.diff(time)
+    for x, level, strict in levels:
+        on = x > level if strict else x >= level
+        k = np.flatnonzero(on[1:] != on[:-1])
+        if k.shape[0] == 0:
+            continue
+        x0 = x[k]
+        x1 = x[k + 1]
+        w = np.clip((level - x0) / (x1 - x0), 0.0, 1.0)
+        out.append(time[k] + w * dt[k])
+    if not out:
+        return np.zeros(0)
+    c = np.sort(np.concatenate(out))
+    keep = []
+    last = time[0]
+    for t in c:
+        if t - last >= SWITCH_MERGE and time[-1] - t >= SWITCH_MERGE:
+            keep.append(t)
+            last = t
+    return np.array(keep)
