@@ -654,12 +654,19 @@ static double fast_step(const vm_model *m, double h, double lmt0, double lmt1, d
     Ln = y[0]; Vn = y[1]; a = plan[2];
     est = lv_sdirk(m, h, 1, &Ln, &Vn, &a, lmt0, lmt1, Lref, A, dA, C, dC, fes);
     est1 = est;
-    if (est > VM_LV_TOL) {
-        double r = ceil(sqrt(est / VM_LV_TOL));
-        int nlv = r < VM_LV_MAXSUB ? (int)r : VM_LV_MAXSUB;   /* (a NaN: the limit) */
-        if (nlv < 2) nlv = 2;
-        Ln = y[0]; Vn = y[1]; a = plan[2];
-        lv_sdirk(m, h, nlv, &Ln, &Vn, &a, lmt0, lmt1, Lref, A, dA, C, dC, fes);
+    {
+        /* substeps while the estimate (of the substeps themselves: the stiffness
+         * may change within the step, a slack tendon caught up) exceeds the
+         * tolerance; the error of one substep scales as its length squared */
+        int nlv = 1;
+        while (est > VM_LV_TOL && nlv < VM_LV_MAXSUB) {
+            double r = ceil(nlv * sqrt(est / VM_LV_TOL));
+            int nl = r < VM_LV_MAXSUB ? (int)r : VM_LV_MAXSUB;   /* (a NaN: the limit) */
+            nlv = nl < 2 * nlv ? 2 * nlv : nl;
+            if (nlv > VM_LV_MAXSUB) nlv = VM_LV_MAXSUB;
+            Ln = y[0]; Vn = y[1]; a = plan[2];
+            est = lv_sdirk(m, h, nlv, &Ln, &Vn, &a, lmt0, lmt1, Lref, A, dA, C, dC, fes);
+        }
     }
     y[0] = Ln;
     y[1] = Vn;
@@ -668,21 +675,31 @@ static double fast_step(const vm_model *m, double h, double lmt0, double lmt1, d
 }
 
 /* Number of internal steps for one input interval: hmax, or hmax /
- * VM_REFINE_F for VM_REFINE_T after a jump of the input velocity */
-static int plan_interval(double dt, double l0, double l1, double hmax, double L0,
-                         double *plan)
+ * VM_REFINE_F for VM_REFINE_T after a jump of the input velocity (or a step
+ * with a large error estimate, see vm_fast_advance); FES: also short enough
+ * that f / f0.5 changes by at most VM_FES_DFENV in each step */
+static int plan_interval(const vm_model *m, double dt, double l0, double l1, double f0,
+                         double f1, double hmax, double *plan)
 {
-    double sl = (l1 - l0) / dt, hk = hmax, rl = plan[1];
+    double sl = (l1 - l0) / dt, hk = hmax, rl = plan[1], r;
     int ns;
-    if (fabs(sl - plan[0]) / L0 > VM_KINK_TOL) rl = VM_REFINE_T;
+    if (fabs(sl - plan[0]) / m->G[VM_G_L0] > VM_KINK_TOL) rl = VM_REFINE_T;
     if (rl > 0.0) {
         hk = hmax / VM_REFINE_F;
         rl -= dt;
     }
-    {
-        double r = ceil(dt / hk - 1e-9);
-        ns = r < 1.0 ? 1 : (r < VM_MAX_STEPS ? (int)r : VM_MAX_STEPS);
+    r = ceil(dt / hk - 1e-9);
+    if (m->strat == VM_S_FES && f1 != f0) {
+        double ifmax = 0.0, rf;
+        int i;
+        for (i = 0; i < m->nt; i++) {
+            double x = 1.0 / m->TP[i * VM_NTP + VM_T_F05];
+            if (x > ifmax) ifmax = x;
+        }
+        rf = ceil(fabs(f1 - f0) * ifmax / VM_FES_DFENV - 1e-9);
+        if (rf > r) r = rf;
     }
+    ns = r < 1.0 ? 1 : (r < VM_MAX_STEPS ? (int)r : VM_MAX_STEPS);
     plan[0] = sl;
     plan[1] = rl;
     return ns;
@@ -693,13 +710,17 @@ double vm_fast_advance(const vm_model *m, double dt, double lmt0, double lmt1,
                        double hmax, double *A, double *dA, double *C, double *dC,
                        double *plan)
 {
-    int ns = plan_interval(dt, lmt0, lmt1, hmax, m->G[VM_G_L0], plan), s;
+    int ns = plan_interval(m, dt, lmt0, lmt1, f0, f1, hmax, plan), s;
     double d;
     for (s = 0; s < ns; s++) {
         double w0 = (double)s / ns, w1 = (double)(s + 1) / ns;
-        fast_step(m, dt / ns, lmt0 + w0 * (lmt1 - lmt0), lmt0 + w1 * (lmt1 - lmt0),
-                  u0 + w0 * (u1 - u0), u0 + w1 * (u1 - u0),
-                  f0 + w0 * (f1 - f0), f0 + w1 * (f1 - f0), y, A, dA, C, dC, plan);
+        double est = fast_step(m, dt / ns, lmt0 + w0 * (lmt1 - lmt0),
+                               lmt0 + w1 * (lmt1 - lmt0), u0 + w0 * (u1 - u0),
+                               u0 + w1 * (u1 - u0), f0 + w0 * (f1 - f0),
+                               f0 + w1 * (f1 - f0), y, A, dA, C, dC, plan);
+        /* fast (L, V) dynamics (an impact on a taut tendon, ringing): the next
+         * intervals refined as after a velocity jump */
+        if (est > VM_EST_REFINE && plan[1] < VM_REFINE_T) plan[1] = VM_REFINE_T;
     }
     return vm_tendon(m->G, lmt1, y[0], &d);
 }

@@ -30,7 +30,13 @@
 #define VM_NEWTON_TOL_V 1e-5 /* ... |dV| < tol (1 + |V|) */
 #define VM_NEWTON_MAXIT 30
 #define VM_LV_TOL 2e-4       /* F0: (L, V) step error estimate above this -> substeps */
-#define VM_LV_MAXSUB 32      /* substep limit */
+#define VM_LV_MAXSUB 128     /* substep limit (the substeps are redone, more of them,
+                                while their own estimate stays above VM_LV_TOL) */
+#define VM_EST_REFINE 1e-3   /* F0: a step whose one-piece estimate exceeds this (a slack
+                                tendon caught up, an impact) opens a refinement window
+                                as a velocity jump does */
+#define VM_FES_DFENV 0.25    /* FES: internal steps short enough that f / f0.5 changes by
+                                at most this in each (Af follows f unfiltered) */
 #define VM_LV_KMIN 20.0      /* F0/L0: stiffness floor of the estimate (a slack tendon) */
 #define VM_KINK_TOL 0.05     /* L0/s: an input-velocity change larger than this ... */
 #define VM_REFINE_T 0.02     /* s: ... is followed by this long ... */
