@@ -7,6 +7,7 @@ import numpy as np
 
 from . import _vmkernel as CK
 from . import layout as K
+from .inputs import check_hmax
 from .model import DEFAULT_HMAX, Model, _check_inputs
 from .spec import ModelError
 
@@ -64,7 +65,7 @@ def simulate_batch(models, time, length, activation, frequency=None, hmax=None,
     LG = np.ascontiguousarray(LG * 100.0)
     UG = np.ascontiguousarray(np.clip(UG, 0.0, 1.0))
     FG = np.ascontiguousarray(FG)
-    h = float(hmax if hmax is not None else models[0].hmax or DEFAULT_HMAX)
+    h = check_hmax(hmax if hmax is not None else models[0].hmax or DEFAULT_HMAX)
     if threads is None:
         threads = _cores()
     threads = int(threads)
