@@ -91,7 +91,7 @@ GENERAL_FIELDS: list[tuple[str, str, str, str, float]] = [
     ("viscosity", "Viscosity", "F0 s/L0", "viscosity eta", 0.01),
     ("c1", "c1", "", "PE1 scale", 23.0),
     ("k1", "k1", "", "PE1 curvature", 0.046),
-    ("Lr1", "Lr1", "L0", "PE1 rest length (of Lmax)", 1.17),
+    ("Lr1", "Lr1", "Lmax", "PE1 rest length (of Lmax)", 1.17),
     ("c2", "c2", "", "PE2 scale", -0.02),
     ("k2", "k2", "", "PE2 curvature", -18.7),
     ("Lr2", "Lr2", "L0", "PE2 rest length", 0.79),
@@ -269,7 +269,7 @@ class FiberType:
         ``cV1`` recomputes ``v05``.
         """
         if attr == "name":
-            self.name = "" if value is None else str(value)
+            self.name = "" if value is None else str(value).strip()   # spaces alone are no name
             return
         if attr == "comments":
             self.comments = "" if value is None else str(value)
@@ -500,6 +500,30 @@ def check_general_entry(attr: str, value) -> float:
     if attr == "viscosity" and not x >= 0:
         raise ValidationError("database", attr, value, "must be >= 0")
     return x
+
+
+#: general parameters the muscle editor changes (the original BuildMuscles'
+#: Muscles menu: "Change specific tension", "Edit tendon properties")
+MUSCLE_EDITABLE_GENERAL = ("specific_tension", "cT", "kT", "LrT")
+
+
+def with_general_parameters(db: "FiberTypeDatabase", values: dict) -> "FiberTypeDatabase | None":
+    """A copy of *db* with the general parameters *values* (attr -> number or
+    text) set by the entry rules, or None when no value changes.
+
+    Raises
+    ------
+    ValidationError
+        Naming the first refused field and value; *db* is untouched.
+    """
+    checked = {attr: check_general_entry(attr, v) for attr, v in values.items()}
+    changed = {a: v for a, v in checked.items() if v != getattr(db.general, a)}
+    if not changed:
+        return None
+    out = db.copy()
+    for attr, v in changed.items():
+        setattr(out.general, attr, v)
+    return out
 
 
 # ---------------------------------------------------------------------------
