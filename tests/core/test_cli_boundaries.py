@@ -6,6 +6,7 @@ import json
 import math
 import os
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,8 +14,8 @@ import pytest
 from vm_core import shipped
 from vm_core.cli import main
 
-SAMPLE = json.loads(open(shipped.path(shipped.SAMPLE_MUSCLES), encoding="utf-8").read())
-HUMAN = json.loads(open(shipped.path(shipped.HUMAN), encoding="utf-8").read())
+SAMPLE = json.loads(Path(shipped.path(shipped.SAMPLE_MUSCLES)).read_text(encoding="utf-8"))
+HUMAN = json.loads(Path(shipped.path(shipped.HUMAN)).read_text(encoding="utf-8"))
 
 
 def _muscles(tmp, mutate=None, name="m.json", ft="human_fiber_types.json"):

@@ -77,14 +77,11 @@ def export_models(mdb, names, path, recruitment=None, outputs=None) -> list[str]
 EXPORT_EXTENSIONS = (".json", ".fmu")
 
 
-def export_fmu(mdb, name: str, path, recruitment=None, outputs=None) -> list[str]:
-    """Write muscle *name* as an FMI 2.0 co-simulation FMU (SPEC 8).
-
-    The FMU writer is the ``fmu`` branch's (issue 10); it replaces this
-    function.  Until it is merged, .fmu export is refused with this message.
-    """
-    raise ModelError(f"{path}: writing an FMU (.fmu) is not available in this build of Virtual Muscle; "
-                     "export a .json model file")
+def export_fmu(mdb, name: str, path, recruitment=None, outputs=None):
+    """Write muscle *name* as an FMI 2.0 co-simulation FMU (SPEC 8); the
+    writer is :func:`vm_core.model.fmu.export_fmu` (returns its FmuExport)."""
+    from .fmu import export_fmu as write
+    return write(mdb, name, path, recruitment=recruitment, outputs=outputs)
 
 
 def export_file(mdb, names, path, recruitment=None, outputs=None) -> list[str]:
@@ -99,7 +96,7 @@ def export_file(mdb, names, path, recruitment=None, outputs=None) -> list[str]:
     if ext == ".fmu":
         if len(names) != 1:
             raise ModelError(f"{path}: an FMU holds one muscle; {len(names)} were named")
-        return export_fmu(mdb, names[0], path, recruitment=recruitment, outputs=outputs)
+        return list(export_fmu(mdb, names[0], path, recruitment=recruitment, outputs=outputs).warnings)
     return export_models(mdb, names, path, recruitment=recruitment, outputs=outputs)
 
 
