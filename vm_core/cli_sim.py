@@ -224,7 +224,7 @@ def _export(args) -> int:
     if missing:
         raise CLIError(f"{args.db}: no muscle {', '.join(map(repr, missing))}; it has "
                        f"{', '.join(repr(n) for n in mdb.names() if n)}")
-    if os.path.splitext(args.output)[1].lower() == ".fmu":
+    if ext == ".fmu":
         return _export_fmu(args, mdb)
     import vm_core.model as vm_model
     warnings = vm_model.export_file(mdb, args.muscle, args.output, recruitment=args.recruitment)
@@ -235,11 +235,9 @@ def _export(args) -> int:
 
 
 def _export_fmu(args, mdb) -> int:
-    """``export ... -o NAME.fmu``: one muscle as an FMI 2.0 co-simulation FMU."""
-    if len(args.muscle) != 1:
-        raise CLIError(f"{args.output}: an FMU holds one muscle; {len(args.muscle)} were named "
-                       f"({', '.join(map(repr, args.muscle))}): export them one by one")
-    from vm_core.model.fmu import export_fmu
+    """``export ... -o NAME.fmu``: one muscle (checked by _export) as an FMI
+    2.0 co-simulation FMU; says whether it carries a binary."""
+    from vm_core.model.export import export_fmu
     res = export_fmu(mdb, args.muscle[0], args.output, recruitment=args.recruitment)
     for w in res.warnings:
         print(f"warning: {args.muscle[0]}: {w}", file=sys.stderr)

@@ -62,9 +62,7 @@ def export_models(mdb, names, path, recruitment=None, outputs=None) -> list[str]
     if not names:
         raise ModelError("no muscle named to export")
     if str(path).lower().endswith(".fmu"):
-        from .fmu import export_fmu
-        res = export_fmu(mdb, names, path, recruitment=recruitment, outputs=outputs)
-        return [f"{names[0]}: {w}" for w in res.warnings] + ([res.message] if res.message else [])
+        return export_file(mdb, names, path, recruitment=recruitment, outputs=outputs)
     specs = [from_database(mdb, n, recruitment=recruitment, outputs=outputs) for n in names]
     _write(path, _document(specs, _source(mdb)))
     warnings = []
@@ -96,7 +94,9 @@ def export_file(mdb, names, path, recruitment=None, outputs=None) -> list[str]:
     if ext == ".fmu":
         if len(names) != 1:
             raise ModelError(f"{path}: an FMU holds one muscle; {len(names)} were named")
-        return list(export_fmu(mdb, names[0], path, recruitment=recruitment, outputs=outputs).warnings)
+        res = export_fmu(mdb, names[0], path, recruitment=recruitment, outputs=outputs)
+        # a source FMU (no C compiler found): the command that builds its binary
+        return [f"{names[0]}: {w}" for w in res.warnings] + ([res.message] if res.message else [])
     return export_models(mdb, names, path, recruitment=recruitment, outputs=outputs)
 
 
