@@ -347,7 +347,7 @@ def compile_command(ident: str, source_files, compiler: str = "cc", tag: str | N
     tag = tag or platform_tag() or "linux64"
     out = f"binaries/{tag}/{ident}{_shared_suffix(tag)}"
     shared = ["-dynamiclib"] if tag.startswith("darwin") else ["-shared", "-fPIC"]
-    return ([compiler] + shared + ["-O2", "-std=c99", "-fvisibility=hidden", "-Isources", "-o", out]
+    return ([compiler] + shared + ["-O3", "-std=c99", "-fno-math-errno", "-fvisibility=hidden", "-Isources", "-o", out]
             + [f"sources/{n}" for n in source_files if n.endswith(".c")] + ["-lm", "-lpthread"])
 
 
