@@ -1,12 +1,14 @@
 """The C kernel's binding refuses bad arrays, indices and states with a
 ValueError naming the argument (never a crash), directly, through the Model
 API and through a crafted model file."""
+import dataclasses
 import json
 
 import numpy as np
 import pytest
 
-from vm_core.model import ModelError, build_model, export_models, load_model
+from vm_core.errors import FileFormatError
+from vm_core.model import Model, ModelError, build_model, export_models, load_model
 from vm_core.model import _vmkernel as CK
 
 from .model_fixtures import sample_db
@@ -125,18 +127,32 @@ def _crafted(tmp_path, edit):
     return p
 
 
+# A crafted file is refused by the core's model-file checks, naming the field;
+# the binding's own checks (above) stand behind them for a spec built otherwise.
 def test_crafted_model_file_with_a_bad_unit_index_is_refused(tmp_path):
     def edit(u):
         u["type"][0] = 1000000
-    with pytest.raises(ValueError, match="unit 0 has fiber-type index 1000000"):
+    with pytest.raises((ValueError, FileFormatError), match=r"units\.type\[0\] = 1000000"):
         load_model(_crafted(tmp_path, edit))
+    spec = _spec(unit_type=[1000000] + _spec().unit_type[1:])
+    with pytest.raises(ModelError, match="UT: unit 0 has fiber-type index 1000000"):
+        Model(spec)
 
 
 def test_crafted_model_file_with_a_short_pcsa_list_is_refused(tmp_path):
     def edit(u):
         u["pcsa"] = u["pcsa"][:-1]
-    with pytest.raises(ValueError, match="unit PCSA values for"):
+    with pytest.raises((ValueError, FileFormatError), match="pcsa"):
         load_model(_crafted(tmp_path, edit))
+    spec = _spec(unit_pcsa=_spec().unit_pcsa[:-1])
+    with pytest.raises(ModelError, match="UP: .* unit PCSA values for"):
+        Model(spec)
+
+
+def _spec(**changes):
+    """Brachialis' spec with *changes* (a spec built by code, not from a file)."""
+    spec = build_model(sample_db(), "Brachialis", recruitment="natural-discrete").spec
+    return dataclasses.replace(spec, **changes)
 
 
 def test_model_errors_are_model_errors():

@@ -8,7 +8,8 @@ from __future__ import annotations
 
 from .model import Model, SimResult
 from .spec import STRATEGIES, ModelError, ModelSpec, from_database, normalize_strategy
-from .export import MODEL_FORMAT, export_models, load_model, model_names, read_model_file, rebuild_models
+from .export import (EXPORT_EXTENSIONS, MODEL_FORMAT, export_file, export_fmu, export_models, load_model,
+                     model_names, read_model_file, rebuild_models)
 
 
 def build_model(muscle_db, name: str, recruitment: str | None = None, outputs=None,
@@ -33,9 +34,10 @@ def build_model(muscle_db, name: str, recruitment: str | None = None, outputs=No
         Initial fascicle length: the exact passive equilibrium, or the
         original's closed-form guess.
     mode : {"fast", "reference"}
-        Compiled fixed-step integration, or scipy's Radau with an analytic
-        Jacobian at tight tolerances (scipy BDF by default: Radau can stall
-        at the exact resting equilibrium, SPEC 5).
+        The C kernel's fixed-step scheme (internal step <= 1 ms), or scipy's
+        BDF on the C kernel's full right-hand side with its analytic
+        Jacobian at tight tolerances (``method="Radau"`` is accepted too,
+        but Radau can stall at the exact resting equilibrium, SPEC 5).
     options
         Passed to :class:`Model`: ``hmax`` (fast-mode internal step, s;
         default 1 ms), ``rtol``, ``atol``, ``method`` (reference mode).
@@ -46,7 +48,7 @@ def build_model(muscle_db, name: str, recruitment: str | None = None, outputs=No
 
 __all__ = ["Model", "SimResult", "ModelSpec", "ModelError", "STRATEGIES", "build_model", "from_database",
            "normalize_strategy", "export_models", "load_model", "model_names", "read_model_file",
-           "rebuild_models", "MODEL_FORMAT"]
+           "rebuild_models", "MODEL_FORMAT", "export_file", "export_fmu", "EXPORT_EXTENSIONS"]
 
 from .batch import simulate_batch  # noqa: E402
 

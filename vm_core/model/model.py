@@ -9,9 +9,12 @@ import numpy as np
 
 from . import _vmkernel as CK
 from . import layout as K
+from .inputs import (MAX_SPAN_S, MAX_STEP_S, MIN_STEP_S, check_frequency, check_hmax,
+                     check_length, check_mode, check_step, check_trace, clip_activation)
 from .spec import ModelError, ModelSpec
 
 L_RANGE = (0.5, 1.8)
+_INF = math.inf
 DEFAULT_HMAX = 1e-3
 
 
@@ -48,39 +51,8 @@ def _ranges(time, L, lo=L_RANGE[0], hi=L_RANGE[1]):
 
 
 def _check_inputs(time, length, activation, frequency, needs_frequency):
-    time = np.asarray(time, dtype=float).ravel()
-    length = np.asarray(length, dtype=float).ravel()
-    activation = np.asarray(activation, dtype=float).ravel()
-    n = time.shape[0]
-    if n < 1:
-        raise ModelError("empty input: at least one sample is needed")
-    if length.shape[0] != n or activation.shape[0] != n:
-        raise ModelError(f"time, length and activation must have equal lengths "
-                         f"(got {n}, {length.shape[0]}, {activation.shape[0]})")
-    if frequency is None:
-        if needs_frequency:
-            raise ModelError("intramuscular FES needs a stimulus frequency input (pps)")
-        frequency = np.zeros(n)
-    else:
-        frequency = np.asarray(frequency, dtype=float).ravel()
-        if frequency.shape[0] == 1 and n > 1:
-            frequency = np.full(n, frequency[0])
-        if frequency.shape[0] != n:
-            raise ModelError("frequency must have the same length as time")
-    for nm, arr in (("time", time), ("length", length), ("activation", activation),
-                    ("frequency", frequency)):
-        bad = ~np.isfinite(arr)
-        if bad.any():
-            k = int(np.flatnonzero(bad)[0])
-            raise ModelError(f"{nm} is not finite at sample {k} (value {arr[k]!r}"
-                             + (f", time {time[k]!r}" if nm != "time" else "") + ")")
-    if n > 1:
-        d = np.diff(time)
-        if (d <= 0).any():
-            k = int(np.flatnonzero(d <= 0)[0]) + 1
-            raise ModelError(f"time must be strictly increasing: sample {k} "
-                             f"(t = {time[k]!r}) does not follow t = {time[k - 1]!r}")
-    return time, length, activation, frequency
+    """The SPEC 1.5 input rules (one implementation: :mod:`.inputs`)."""
+    return check_trace(time, length, activation, frequency, needs_frequency)
 
 
 # get_state() snapshots carry this; set_state() refuses any other (SPEC 8)
@@ -93,19 +65,18 @@ class Model:
     Use ``simulate`` for whole traces, ``reset``/``step`` for control loops.
     ``mode`` is 'fast' (the C kernel's fixed-step scheme, default) or
     'reference' (scipy BDF on the C kernel's full right-hand side with its
-    analytic Jacobian, tight tolerances; ``method="Radau"`` also works).
+    analytic Jacobian, tight tolerances, restarted at every input switch;
+    Radau where BDF cannot finish a piece; ``method="Radau"`` also works).
     """
 
     def __init__(self, spec: ModelSpec, initial="equilibrium", mode="fast",
                  hmax=DEFAULT_HMAX, rtol=1e-9, atol=1e-11, method="BDF"):
         if initial not in ("equilibrium", "closed-form"):
             raise ModelError("initial must be 'equilibrium' or 'closed-form'")
-        if mode not in ("fast", "reference"):
-            raise ModelError("mode must be 'fast' or 'reference'")
         self.spec = spec
         self.initial = initial
-        self.mode = mode
-        self.hmax = float(hmax)
+        self.mode = check_mode(mode)
+        self.hmax = check_hmax(hmax)
         self.rtol = rtol
         self.atol = atol
         self.method = method
@@ -160,11 +131,10 @@ class Model:
 
     def reset(self, length, activation=0.0, frequency=0.0):
         """Start a step loop at the initial state for musculotendon length (m)."""
-        length = float(length)
-        if not math.isfinite(length):
-            raise ModelError(f"length is not finite ({length!r})")
-        u = min(1.0, max(0.0, float(activation)))
-        fse = self._sim.reset(length * 100.0, u, float(frequency), self._exact)
+        length = check_length(length)
+        u = clip_activation(activation)
+        f = check_frequency(frequency)
+        fse = self._sim.reset(length * 100.0, u, f, self._exact)
         self._started = True
         self._time = 0.0
         return fse * self._f0
@@ -224,23 +194,42 @@ class Model:
     def step(self, dt, length, activation, frequency=None):
         """Advance dt seconds, inputs linear from the previous call's values to
         these; returns the force in N. (Always the fast integrator.)"""
+        # the 1 kHz path: valid inputs pass SPEC 1.5's rules (the limits of
+        # .inputs) in one expression; anything else goes through .inputs'
+        # checks, which raise the message naming the input
+        try:
+            h = float(dt)
+            lmt = float(length) * 100.0
+            u = float(activation)
+            f = 0.0 if frequency is None else float(frequency)
+        except (TypeError, ValueError, OverflowError):
+            return self._step_checked(dt, length, activation, frequency)
+        t = self._time + h
+        if not (self._started and MIN_STEP_S <= h <= MAX_STEP_S and t <= MAX_SPAN_S
+                and 0.0 < lmt < _INF and -_INF < u < _INF and 0.0 <= f < _INF
+                and (frequency is not None or not self._needs_f)):
+            return self._step_checked(dt, length, activation, frequency)
+        fse = self._advance(h, lmt, 0.0 if u < 0.0 else (1.0 if u > 1.0 else u), f)
+        self._time = t
+        return fse * self._f0
+
+    def _step_checked(self, dt, length, activation, frequency):
+        """step() through the input rules of :mod:`.inputs` (raising their messages)."""
         if not self._started:
             raise ModelError("call reset(length) before step()")
-        dt = float(dt)
-        if not (dt > 0 and math.isfinite(dt)):
-            raise ModelError(f"dt must be a positive finite number (got {dt!r})")
-        lmt = float(length) * 100.0
-        u = float(activation)
+        where = f" at t = {self._time + float(dt) if isinstance(dt, (int, float)) else dt!r}"
+        dt = check_step(dt, where)
+        if self._time + dt > MAX_SPAN_S:
+            raise ModelError(f"a run may last at most {MAX_SPAN_S:g} s since reset(); t would be "
+                             f"{self._time + dt:g} s (call reset() to start a new run)")
+        lmt = check_length(length, where) * 100.0
+        u = clip_activation(activation, where)
         if frequency is None:
             if self._needs_f:
                 raise ModelError("intramuscular FES needs a stimulus frequency input (pps)")
             f = 0.0
         else:
-            f = float(frequency)
-        if not (math.isfinite(lmt) and math.isfinite(u) and math.isfinite(f)):
-            raise ModelError(f"non-finite input at t = {self._time + dt!r}: length {length!r}, "
-                             f"activation {activation!r}, frequency {frequency!r}")
-        u = 0.0 if u < 0.0 else (1.0 if u > 1.0 else u)
+            f = check_frequency(frequency, where)
         fse = self._advance(dt, lmt, u, f)
         self._time += dt
         return fse * self._f0
@@ -261,7 +250,7 @@ class Model:
     def simulate(self, time, length, activation, frequency=None, mode=None, state=None):
         """Run a trace (length in m). The initial state is the model's initial
         state at length[0] unless ``state`` (from get_state) is given."""
-        mode = mode or self.mode
+        mode = self.mode if mode is None else check_mode(mode)
         time, length, activation, frequency = _check_inputs(
             time, length, activation, frequency, self.needs_frequency)
         lmt = np.ascontiguousarray(length * 100.0)
@@ -310,30 +299,120 @@ class Model:
                          warnings=warnings)
 
     def _reference(self, time, lmt, u, freq, y0):
+        """scipy BDF (or ``self.method``) with the analytic Jacobian, restarted at
+        every instant where an input crosses a switch of the right-hand side
+        (a recruitment threshold: the envelope jumps from 0 to Fmin; FES: the
+        sag switch f/f0.5 = 0.1 and U > 0). Each piece evaluates the inputs
+        strictly inside it, so its first step already sees the new branch: a
+        unit recruited from rest sits exactly on the rise/fall switch
+        (f_int = f_eff = 0), and a predictor from before the jump puts Newton
+        on the fall branch, then the rise one; when the fall time constant is
+        more than about twice the rise one (short fascicles: Tf1 L^2 against
+        Tf3 / L) Newton diverges at every step size and BDF ends with
+        "Required step size is less than spacing between numbers". A piece
+        the method cannot finish within its effort cap is redone with Radau."""
         from scipy.integrate import solve_ivp
+        from scipy.sparse import csc_matrix
         km = self._km
         n = time.shape[0]
         ny = y0.shape[0]
         if n == 1:
             fse = km.tendon(lmt[0], y0[0])
             return np.array([fse]), np.array([y0[0]]), np.array([y0[1]]), y0
+        calls = [0, 0]      # right-hand side calls of this piece, its cap
 
-        def fun(t, y):      # the C kernel's full right-hand side (SPEC 4)
-            dy = np.empty(ny)
+        class _Stalled(Exception):
+            pass
+
+        def fun(t, y):
+            calls[0] += 1
+            if calls[0] > calls[1]:
+                raise _Stalled
+            t = lo_hi[0] if t < lo_hi[0] else (lo_hi[1] if t > lo_hi[1] else t)
+            dy = np.empty(ny)     # the C kernel's full right-hand side (SPEC 4)
             km.rhs(t, np.ascontiguousarray(y, dtype=float), time, lmt, u, freq, dy, None)
             return dy
 
-        def jac(t, y):      # ... and its analytic Jacobian
+        def jac(t, y):      # ... and its analytic Jacobian, sparse (each unit couples
+            #                 to L, V and Y only): a sparse LU, no BLAS threads
+            t = lo_hi[0] if t < lo_hi[0] else (lo_hi[1] if t > lo_hi[1] else t)
             dy = np.empty(ny)
             J = np.empty((ny, ny))
             km.rhs(t, np.ascontiguousarray(y, dtype=float), time, lmt, u, freq, dy, J)
-            return J
+            return csc_matrix(J)
         dtmin = float(np.min(np.diff(time)))
-        sol = solve_ivp(fun, (time[0], time[-1]), y0, method=self.method, jac=jac,
-                        t_eval=time, rtol=self.rtol, atol=self.atol,
-                        max_step=min(1e-3, dtmin), first_step=min(1e-6, dtmin))
-        if sol.status != 0 or sol.y.shape[1] != n:
-            raise ModelError(f"reference solver failed: {sol.message}")
-        Y = sol.y
-        of = np.array([km.tendon(lmt[k], Y[0, k]) for k in range(n)])
+        cuts = _switch_times(self.spec.strategy, time, u, freq, self.UTHR, self.TP[:, K.T_F05])
+        edges = np.concatenate(([time[0]], cuts, [time[-1]]))
+        Y = np.empty((y0.shape[0], n))
+        Y[:, 0] = y0
+        y = np.array(y0, dtype=float)
+        k = 1           # next sample to fill
+        lo_hi = [0.0, 0.0]
+        for a, b in zip(edges[:-1], edges[1:]):
+            kb = int(np.searchsorted(time, b, side="right"))
+            t_eval = time[k:kb]
+            if t_eval.shape[0] == 0 or t_eval[-1] < b:
+                t_eval = np.concatenate((t_eval, [b]))
+            span = b - a
+            d = min(1e-12 * max(1.0, abs(a), abs(b)), 0.25 * span)
+            lo_hi[0], lo_hi[1] = a + d, b - d
+            sol = None
+            for method in dict.fromkeys((self.method, "Radau")):
+                calls[0] = 0
+                calls[1] = int(20000 + 1e6 * span)
+                try:
+                    sol = solve_ivp(fun, (a, b), y, method=method, jac=jac, t_eval=t_eval,
+                                    rtol=self.rtol, atol=self.atol,
+                                    max_step=min(1e-3, dtmin, span),
+                                    first_step=min(1e-6, dtmin, span))
+                except _Stalled:
+                    sol = None
+                    msg = f"no result within {calls[1]} right-hand side calls"
+                    continue
+                if sol.status == 0 and sol.y.shape[1] == t_eval.shape[0]:
+                    break
+                msg = sol.message
+                sol = None
+            if sol is None:
+                raise ModelError(f"reference solver failed between t = {a:.9g} s and "
+                                 f"{b:.9g} s: {msg}")
+            m = kb - k
+            Y[:, k:kb] = sol.y[:, :m]
+            y = sol.y[:, -1].copy()
+            k = kb
+        of = np.array([km.tendon(lmt[j], Y[0, j]) for j in range(n)])
         return of, Y[0].copy(), Y[1].copy(), Y[:, -1].copy()
+
+
+SWITCH_MERGE = 1e-9     # s: input switches closer than this are one restart
+
+
+def _switch_times(strategy, time, u, freq, uthr, f05):
+    """Times strictly inside the run where the piecewise linear inputs cross a
+    switch of the right-hand side (see ``Model._reference``), sorted; switches
+    closer than SWITCH_MERGE to each other or to the ends are merged."""
+    if strategy == "intramuscular-fes":
+        levels = [(u, 0.0, True)] + [(freq / f, 0.1, True) for f in np.unique(f05)]
+    else:
+        levels = [(u, float(x), False) for x in np.unique(uthr) if x < 1.0]
+    out = []
+    dt = np.diff(time)
+    for x, level, strict in levels:
+        on = x > level if strict else x >= level
+        k = np.flatnonzero(on[1:] != on[:-1])
+        if k.shape[0] == 0:
+            continue
+        x0 = x[k]
+        x1 = x[k + 1]
+        w = np.clip((level - x0) / (x1 - x0), 0.0, 1.0)
+        out.append(time[k] + w * dt[k])
+    if not out:
+        return np.zeros(0)
+    c = np.sort(np.concatenate(out))
+    keep = []
+    last = time[0]
+    for t in c:
+        if t - last >= SWITCH_MERGE and time[-1] - t >= SWITCH_MERGE:
+            keep.append(t)
+            last = t
+    return np.array(keep)
