@@ -44,7 +44,7 @@ def test_specific_tension_of_a_shipped_database_is_saved_as_a_copy(qtbot, tmp_pa
     row = w.mdb.index("Brachialis")
     f0 = w.mdb.derived(row).f0
     d = open_from_menu(w, "specific_tension")
-    assert d.edits["specific_tension"].hasFocus()
+    assert d.focusWidget() is d.edits["specific_tension"]
     type_value(qtbot, d, "specific_tension", "40")
     dest = tmp_path / "my_fiber_types.json"
     w.prompts.add(str(dest))
@@ -93,7 +93,7 @@ def test_the_parameter_strip_opens_the_editor(qtbot):
     w = make_window(qtbot, compute=lambda job: {"curves": [], "extra": [], "notes": []})
     qtbot.mouseClick(w.params.edit_button, Qt.LeftButton)
     (d,) = [d for d in w.secondary_windows if isinstance(d, FiberTypeParamsDialog)]
-    assert d.isVisible() and d.edits["specific_tension"].hasFocus()
+    assert d.isVisible() and d.focusWidget() is d.edits["specific_tension"]
     qtbot.mouseClick(w.params.edit_button, Qt.LeftButton)            # the open one, not a second
     assert len([d for d in w.secondary_windows if isinstance(d, FiberTypeParamsDialog)]) == 1
     d.close()
