@@ -165,3 +165,47 @@ def test_f1_in_the_distribution_window_shows_apportioning(qtbot, win):
     qtbot.keyClick(d.units_view, Qt.Key_F1)
     QApplication.processEvents()
     assert list(win.help_windows) == ["apportioning"]
+
+
+# -- 6-8: the core's rules shown by the app -----------------------------------------------
+@pytest.mark.parametrize("text", ["0.5/1e9", "0.5/1001"])
+def test_unit_count_above_the_limit_refused_with_its_message(qtbot, win, text):
+    edit_cell(qtbot, win.table, 0, column(win, "ft:S"), text)
+    ix = win.model.index(0, column(win, "ft:S"))
+    tip = win.model.data(ix, Qt.ToolTipRole)
+    assert tip.startswith("Refused") and "1000" in tip
+    assert win.undo_stack.count() == 0 and win.mdb.muscles[0].allocation("S").n_units == 2
+
+
+def test_implausible_lmax_marked_asked_at_save_and_refused_at_export(qtbot, win, tmp_path):
+    i = win.mdb.index("Soleus")
+    edit_cell(qtbot, win.table, i, column(win, "Lpath"), "3")
+    ix = win.model.index(i, column(win, "lmax"))
+    assert float(win.model.data(ix)) < 0
+    assert win.model.data(ix, Qt.BackgroundRole) is not None and "plausible" in win.model.data(ix, Qt.ToolTipRole)
+    out = tmp_path / "m.json"
+    win.prompts.add(str(out), "Cancel")
+    win.act_save_as.trigger()
+    kind, title, text = win.prompts.asked[-1]
+    assert kind == "choice" and "Soleus" in text and not out.exists()
+    win.prompts.add(str(out), "Save as is")
+    win.act_save_as.trigger()
+    assert out.exists() and not win.is_modified()
+    win.select_rows([i])
+    win.prompts.add("Export as is", str(tmp_path / "soleus.model.json"))
+    win.act_export.trigger()
+    (_k, etitle, etext), = [m for m in win.prompts.messages if m[0] == "error"]
+    assert "Soleus" in etext and "Lmax" in etext
+    assert not (tmp_path / "soleus.model.json").exists()
+
+
+def test_mat_save_as_writes_a_mat_fiber_type_copy_and_says_so(qtbot, win, tmp_path):
+    out = tmp_path / "sample.mat"
+    win.prompts.add(str(out))
+    win.act_save_as.trigger()
+    copy = tmp_path / "human_fiber_types.mat"
+    assert out.exists() and copy.exists()
+    assert str(copy) in win.statusBar().currentMessage()
+    back = vm_core.load(out)
+    assert back.fiber_type_db.names() == win.mdb.fiber_type_db.names()
+    assert back.names() == [m.name for m in win.mdb.muscles if m.name]

@@ -203,10 +203,11 @@ class FileActions:
             if iss.choices == ("cancel",):
                 self.prompts.error(f"Cannot {what}", iss.message)
                 return False
-            labels = [SAVE_CHOICE_LABELS[c] for c in iss.choices]
+            names = dict(SAVE_CHOICE_LABELS, **{"as-is": f"{what.capitalize()} as is"})
+            labels = [names[c] for c in iss.choices]
             ans = self.prompts.choice(f"Check before {what}", iss.message, labels,
                                       labels.index("Cancel") if "Rescale" not in labels else 0)
-            choice = {v: k for k, v in SAVE_CHOICE_LABELS.items()}.get(ans, "cancel")
+            choice = {v: k for k, v in names.items()}.get(ans, "cancel")
             if choice == "cancel":
                 return False
             if choice == "rescale":
@@ -221,10 +222,27 @@ class FileActions:
         if not self.confirm_checks(what="save"):
             self.statusBar().showMessage("Save cancelled", 5000)
             return None
+        replace = False
+        if str(path).lower().endswith(".mat"):
+            # SPEC 6: a .mat muscle database names a .mat fiber-type database (the core's plan)
+            from vm_core.io import mat_fiber_type_plan
+            plan = mat_fiber_type_plan(self.mdb, path)
+            if plan.conflict:
+                if not self.prompts.question(
+                        "Replace the fiber-type file?",
+                        f"Saving as .mat writes a .mat copy of the fiber types as {plan.path}, and a different "
+                        "file already has that name.\n\nReplace it?", default=False):
+                    self.statusBar().showMessage("Save cancelled", 5000)
+                    return None
+                replace = True
         try:
-            self.mdb.save(path)
+            written = self.mdb.save(path, replace_fiber_types=replace)
         except (VMError, OSError) as e:
             self.prompts.error("Cannot save", str(e))
             return None
         skipped = len(self.mdb.muscles) - len(self.mdb.saved_muscles())
-        return f" ({skipped} unnamed row{'s' if skipped != 1 else ''} not saved)" if skipped else ""
+        note = f" ({skipped} unnamed row{'s' if skipped != 1 else ''} not saved)" if skipped else ""
+        copies = list(written or [])[1:]
+        if copies:
+            note += "; fiber types written as " + ", ".join(copies)
+        return note

@@ -11,6 +11,7 @@ from PySide6.QtCore import QAbstractTableModel, QModelIndex, Qt
 from PySide6.QtGui import QBrush, QColor, QFont
 
 from vm_core.errors import VMError
+from vm_core.limits import LMAX_PLAUSIBLE
 from vm_core.muscles import MUSCLE_DESCRIPTIONS, MUSCLE_FIELDS, MUSCLE_UNITS
 
 #: (key, header, tooltip) of the derived, read-only columns
@@ -175,6 +176,8 @@ class MuscleTableModel(QAbstractTableModel):
         if role == Qt.BackgroundRole:
             if (row, key) in self.invalid:
                 return QBrush(INVALID)
+            if key == "lmax" and not self.lmax_ok(row):
+                return QBrush(INVALID)
             if key in ("pcsa", "f0", "lmax"):
                 return QBrush(DERIVED_BG)
             if key == "name" and not self.db.muscles[row].name:
@@ -185,6 +188,10 @@ class MuscleTableModel(QAbstractTableModel):
         if role == Qt.ToolTipRole:
             if (row, key) in self.invalid:
                 return "Refused: " + self.invalid[(row, key)]
+            if key == "lmax" and not self.lmax_ok(row):
+                lo, hi = LMAX_PLAUSIBLE
+                return (f"Lmax {self.text(row, 'lmax')} L0 is outside the plausible {lo:g} to {hi:g} L0: check "
+                        "L0, L0T and Lpath (saving asks; a model needs Lmax > 0)")
             if key == "name" and not self.db.muscles[row].name:
                 return "A row without a name is not saved"
             if key == "name" and self.duplicate_name(row):
@@ -219,6 +226,13 @@ class MuscleTableModel(QAbstractTableModel):
         except (ValueError, TypeError, ArithmeticError, VMError):
             return False
         return key == "name" and text.strip() == m.name
+
+    def lmax_ok(self, row: int) -> bool:
+        """The core's plausibility rule for the row's Lmax (SPEC 2.2)."""
+        try:
+            return self.db.lmax_plausible(row)
+        except (VMError, ValueError, ArithmeticError):
+            return False
 
     def duplicate_name(self, row: int) -> bool:
         name = self.db.muscles[row].name
