@@ -485,6 +485,23 @@ class RescaleUnits(Command):
         self.db.rescale_units(self.i, self.ft)
 
 
+class ApplySaveChoice(Command):
+    """The user's answer to a save check (:meth:`MuscleDatabase.apply_save_choice`),
+    undoable: a rescale is restored by undo."""
+
+    def __init__(self, mdb: MuscleDatabase, issue, choice: str):
+        super().__init__(mdb)
+        self.issue, self.choice = issue, choice
+        who = _m_name(mdb, issue.muscle) if issue.muscle is not None else "the database"
+        what = f"units of {issue.fiber_type}" if issue.kind == "units" else "fiber-type fractions"
+        self.label = f"Rescale {what} of {who}" if choice == "rescale" else f"{choice}: {issue.message}"
+        #: False when the save must stop (the core's verdict)
+        self.go_on = True
+
+    def _do(self):
+        self.go_on = self.db.apply_save_choice(self.issue, self.choice)
+
+
 #: Every command class, for the property tests and the documentation.
 FIBER_TYPE_COMMANDS = (SetFiberField, SetV05, SetF05, SetGeneralParameter, SetSarcomereLength,
                        SetDatabaseComment, AddFiberType, RemoveFiberType, MoveFiberType, PasteFiberType)

@@ -393,6 +393,39 @@ class FiberType:
                 raise ValidationError(o, name, getattr(self, attr), rule)
 
 
+@dataclass(frozen=True)
+class EditPlan:
+    """What an entry of V0.5, f0.5 or the sarcomere length would do (SPEC 1.3):
+    *value* is what would be stored (V0.5 entries are negated), *changed*
+    whether that differs from the stored value (an unchanged entry is no
+    edit), *ask* whether the rescaling question must be asked first."""
+
+    value: float
+    changed: bool
+    ask: bool
+
+
+def plan_edit(ft: "FiberType", attr: str, value) -> EditPlan:
+    """The plan of an entry of ``v05`` or ``f05`` of *ft* (ValidationError when refused)."""
+    if attr == "v05":
+        x = check_entry(ft, "v05", value)
+        new = -abs(x)                       # a shortening velocity: stored negative
+        if new == 0:
+            raise ValidationError(ft.label, "V0.5", value, "must not be 0 (a shortening velocity, L0/s)")
+        return EditPlan(new, new != ft.v05, new != ft.v05 and ft.v05 != 0)
+    if attr == "f05":
+        new = check_entry(ft, "f05", value)
+        return EditPlan(new, new != ft.f05, new != ft.f05 and ft.f05 != 0)
+    raise KeyError(f"no rescaling rule for {attr!r}")
+
+
+def plan_sarcomere_length(db: "FiberTypeDatabase", value) -> EditPlan:
+    """The plan of a new optimal sarcomere length of *db* (asks whether to rescale FL and PE2)."""
+    new = check_general_entry("sarcomere_length", value)
+    old = db.general.sarcomere_length
+    return EditPlan(new, new != old, new != old)
+
+
 def check_entry(ft: FiberType, attr: str, value) -> float:
     """Entry-tier check of one numeric fiber-type field; returns the float.
 

@@ -556,6 +556,13 @@ class MuscleDatabase(NamedCollection):
             return
         a.units = [u * a.fraction / s for u in a.units]
 
+    def fiber_types_to_apportion(self, indices, selected=None) -> list[str]:
+        """The fiber types an Apportion of muscles *indices* applies to: the
+        *selected* ones, else every fiber type any of them uses (rank order)."""
+        if selected:
+            return [ft for ft in self.columns() if ft in selected]
+        return [ft for ft in self.columns() if any(self.muscles[i].allocation(ft).used for i in indices)]
+
     def apply_save_choice(self, issue: SaveIssue, choice: str) -> bool:
         """Carry out *choice* for *issue*; returns False when the save must stop."""
         if choice not in issue.choices:

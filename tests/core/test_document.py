@@ -77,3 +77,33 @@ def test_fiber_type_document_follows_fiber_types():
     d.undo()
     d.undo()
     assert d.db.fiber_types[1] is ft and d.index_of(ft) == 1
+
+
+def test_rules_the_apps_only_show():
+    """The V0.5 sign rule and whether to ask, the sarcomere question, the
+    fiber types an Apportion applies to: core rules (the apps show them)."""
+    from vm_core.fibertypes import plan_edit, plan_sarcomere_length
+    db = shipped.open_untitled(shipped.FELINE)
+    ft = db.fiber_types[0]
+    p = plan_edit(ft, "v05", str(-ft.v05))            # the positive entry of the stored value
+    assert p.value == ft.v05 and not p.changed and not p.ask
+    p = plan_edit(ft, "v05", 2)
+    assert p.value == -2 and p.changed and p.ask
+    assert plan_edit(ft, "f05", ft.f05).changed is False
+    assert plan_sarcomere_length(db, 2.4).changed is (db.general.sarcomere_length != 2.4)
+    mdb = shipped.open_untitled(shipped.SAMPLE_MUSCLES)
+    i = mdb.index("Soleus")
+    assert mdb.fiber_types_to_apportion([i]) == ["SS", "S", "F"]
+    assert mdb.fiber_types_to_apportion([0]) == ["S", "F"]
+    assert mdb.fiber_types_to_apportion([0], ["F"]) == ["F"]
+
+
+def test_save_choice_as_a_command_is_undoable():
+    mdb = shipped.open_untitled(shipped.SAMPLE_MUSCLES)
+    mdb.muscles[0].alloc["S"].fraction = 0.7
+    doc = Document(mdb)
+    (iss,) = [x for x in mdb.save_issues([0]) if x.kind == "fractions"]
+    cmd = doc.execute(C.ApplySaveChoice(mdb, iss, "rescale"))
+    assert cmd.go_on and sum(a.fraction for a in mdb.muscles[0].alloc.values()) == pytest.approx(1)
+    doc.undo()
+    assert mdb.muscles[0].alloc["S"].fraction == 0.7

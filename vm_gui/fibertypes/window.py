@@ -16,7 +16,7 @@ from PySide6.QtWidgets import (QAbstractItemView, QHBoxLayout, QLabel, QLineEdit
 from vm_core import commands as C
 from vm_core import shipped
 from vm_core.errors import ValidationError
-from vm_core.fibertypes import FiberTypeDatabase, check_entry, check_general_entry
+from vm_core.fibertypes import FiberTypeDatabase, plan_edit, plan_sarcomere_length
 from vm_gui.common.docwindow import DocumentWindow
 from vm_gui.common.prompts import PromptService
 
@@ -276,44 +276,35 @@ class FiberTypesWindow(FileActions, ClipboardActions, DocumentWindow):
     # ------------------------------------------------------------------ edits
     def edit_fiber_field(self, col: int, attr: str, value) -> str | None:
         """One edit of a fiber-type field, with the original's questions for
-        V0.5 and f0.5; returns None, or the refusal message."""
+        V0.5 and f0.5 (the core's :func:`plan_edit` says what would be stored
+        and whether to ask); returns None, or the refusal message."""
         ft = self.db.fiber_types[col]
+        if attr not in ("v05", "f05"):
+            return self.run(C.SetFiberField(self.db, col, attr, value))
+        try:
+            plan = plan_edit(ft, attr, value)
+        except ValidationError as e:
+            return self.refuse(str(e))
+        if not plan.changed:
+            return None
         if attr == "v05":
-            try:
-                new = check_entry(ft, "v05", value)
-            except ValidationError as e:
-                return self.refuse(str(e))
-            if -abs(new) == ft.v05:
-                return None
-            scale_f05 = False
-            if ft.v05 != 0:
-                scale_f05 = self.prompts.question(
-                    "Scale f0.5 too?",
-                    f"V0.5 of {ft.label} changes from {fmt(ft.v05)} to {fmt(-abs(new))} L0/s; Vmax and bV "
-                    "are rescaled in proportion.\n\nAlso scale f0.5 (and the rise and fall times "
-                    "Tf1..Tf4) in proportion?", default=False)
+            scale_f05 = plan.ask and self.prompts.question(
+                "Scale f0.5 too?",
+                f"V0.5 of {ft.label} changes from {fmt(ft.v05)} to {fmt(plan.value)} L0/s; Vmax and bV "
+                "are rescaled in proportion.\n\nAlso scale f0.5 (and the rise and fall times "
+                "Tf1..Tf4) in proportion?", default=False)
             return self.run(C.SetV05(self.db, col, value, scale_f05=scale_f05))
-        if attr == "f05":
-            try:
-                new = check_entry(ft, "f05", value)
-            except ValidationError as e:
-                return self.refuse(str(e))
-            if new == ft.f05:
-                return None
-            scale = "none"
-            if ft.f05 != 0:
-                if self.prompts.question(
-                        "Rescale rise and fall times?",
-                        f"f0.5 of {ft.label} changes from {fmt(ft.f05)} to {fmt(new)} pps.\n\nRescale the rise and "
-                        "fall times Tf1..Tf4 in proportion?", default=True):
-                    scale = "time-constants"
-                    if self.prompts.question(
-                            "Scale V0.5 too?",
-                            f"Also scale V0.5 of {ft.label} (and Vmax, bV) in proportion to f0.5?",
-                            default=False):
-                        scale = "time-constants-and-v05"
-            return self.run(C.SetF05(self.db, col, value, scale=scale))
-        return self.run(C.SetFiberField(self.db, col, attr, value))
+        scale = "none"
+        if plan.ask and self.prompts.question(
+                "Rescale rise and fall times?",
+                f"f0.5 of {ft.label} changes from {fmt(ft.f05)} to {fmt(plan.value)} pps.\n\nRescale the rise "
+                "and fall times Tf1..Tf4 in proportion?", default=True):
+            scale = "time-constants"
+            if self.prompts.question(
+                    "Scale V0.5 too?",
+                    f"Also scale V0.5 of {ft.label} (and Vmax, bV) in proportion to f0.5?", default=False):
+                scale = "time-constants-and-v05"
+        return self.run(C.SetF05(self.db, col, value, scale=scale))
 
     def edit_general(self, attr: str, value) -> str | None:
         if attr == "comments":
@@ -325,14 +316,14 @@ class FiberTypesWindow(FileActions, ClipboardActions, DocumentWindow):
     def edit_sarcomere_length(self, value) -> str | None:
         old = self.db.general.sarcomere_length
         try:
-            new = check_general_entry("sarcomere_length", value)
+            plan = plan_sarcomere_length(self.db, value)
         except ValidationError as e:
             return self.refuse(str(e))
-        if new == old:
+        if not plan.changed:
             return None
-        rescale = self.prompts.question(
+        rescale = plan.ask and self.prompts.question(
             "Rescale force-length?",
-            f"The optimal sarcomere length changes from {fmt(old)} to {fmt(new)} um.\n\nRescale the "
+            f"The optimal sarcomere length changes from {fmt(old)} to {fmt(plan.value)} um.\n\nRescale the "
             "active force-length curves (FL_omega of every fiber type) and the passive PE2 curve, "
             "keeping the thick filament length constant?", default=True)
         return self.run(C.SetSarcomereLength(self.db, value, rescale=rescale))

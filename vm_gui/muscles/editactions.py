@@ -132,9 +132,7 @@ class EditActions:
         if not rows:
             self.statusBar().showMessage("Select the muscles to apportion", 5000)
             return False
-        fts = self.selected_fiber_types()
-        if not fts:
-            fts = [ft for ft in self.mdb.columns() if any(self.mdb.muscles[r].allocation(ft).used for r in rows)]
+        fts = self.mdb.fiber_types_to_apportion(rows, self.selected_fiber_types())
         g = 0.0
         if method == "geometric":
             ans = self.prompts.text("Geometric apportioning",

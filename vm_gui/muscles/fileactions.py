@@ -210,10 +210,9 @@ class FileActions:
             choice = {v: k for k, v in names.items()}.get(ans, "cancel")
             if choice == "cancel":
                 return False
-            if choice == "rescale":
-                cmd = (C.RescaleFractions(self.mdb, iss.muscle) if iss.kind == "fractions"
-                       else C.RescaleUnits(self.mdb, iss.muscle, iss.fiber_type))
-                if self.run(cmd) is not None:
+            if choice == "rescale":        # the core's dispatch, as an undoable command
+                cmd = C.ApplySaveChoice(self.mdb, iss, choice)
+                if self.run(cmd) is not None or not cmd.go_on:
                     return False
             else:
                 answered.add((iss.kind, iss.muscle, iss.fiber_type, iss.message))
