@@ -160,3 +160,30 @@ def test_svg_export_clips_every_plot(window, tmp_path):
     for c in pe:
         if inside(c, passive):
             assert c[1] >= passive[1] + data.top() - 1 and c[3] <= passive[1] + data.bottom() + 1
+
+
+def test_svg_lines_keep_their_width_in_every_viewer(window, tmp_path):
+    """Lines drawn with cosmetic pens carry their coordinates, not a scaling
+    matrix: viewers that ignore vector-effect (librsvg) would otherwise
+    widen each stroke by the data-to-pixel factor."""
+    w = window
+    target = tmp_path / "c.svg"
+    w.curves.export(target)
+    svg = target.read_text()
+    groups = re.findall(r'<g [^>]*transform="matrix\(([^)]*)\)"[^>]*>(.*?)</g>', svg, re.S)
+    assert groups
+    for matrix, body in groups:
+        if "<text" in body or "<image" in body or not body.strip():
+            continue
+        a, _b, _c, d, _e, _f = (float(v) for v in matrix.split(","))
+        assert (a, d) == (1, 1), (matrix, body[:200])
+
+
+def test_portable_svg_maps_exponents_and_leaves_unknown_paths():
+    from vm_gui.common.plotexport import _portable_svg
+    text = ('<g fill="none" transform="matrix(100,0,0,-10,5,7)"\n>\n'
+            '<path vector-effect="non-scaling-stroke" d="M0.5,3.963e-08 L1,2 "/>\n</g>')
+    out = _portable_svg(text)
+    assert "matrix" not in out and 'd="M55,7 L105,-13 "' in out
+    arc = '<g transform="matrix(2,0,0,2,0,0)"\n>\n<path d="M0,0 A1,1 0 0 1 2,2 "/>\n</g>'
+    assert _portable_svg(arc) == arc

@@ -102,8 +102,6 @@ def _paint_scene(view, painter: QPainter, target: QRectF, source: QRectF) -> Non
                                       target.height() / max(source.height(), 1e-9))
     to_target *= QTransform.fromTranslate(target.left(), target.top())
     scene = view.scene()
-    if hasattr(scene, "prepareForPaint"):
-        scene.prepareForPaint()    # pyqtgraph updates ranges and view matrices just before painting
     view_clip = QPainterPath()
     view_clip.addRect(source)
     option = QStyleOptionGraphicsItem()
@@ -128,7 +126,14 @@ def _paint_scene(view, painter: QPainter, target: QRectF, source: QRectF) -> Non
 def paint_views(area: QWidget, painter: QPainter) -> None:
     """Paint every plot view of *area* at its place, each clipped to itself."""
     painter.fillRect(QRect(QPoint(0, 0), area.size()), QColor("white"))
-    for view in plot_views(area):
+    views = plot_views(area)
+    # pyqtgraph updates ranges and view matrices just before painting; twice,
+    # so that a range passed on to a linked plot is applied there too
+    for _ in range(2):
+        for view in views:
+            if hasattr(view.scene(), "prepareForPaint"):
+                view.scene().prepareForPaint()
+    for view in views:
         offset = view.mapTo(area, QPoint(0, 0)) if view is not area else QPoint(0, 0)
         target = QRectF(0, 0, view.viewport().width(), view.viewport().height())
         source = view.mapToScene(view.viewport().rect()).boundingRect()
@@ -205,18 +210,18 @@ def _flatten_group(m):
         return f'{pm.group(1)}{" ".join(pairs)} {pm.group(3)}'
 
     def path(pm):
-        parts = re.split(r"([A-Za-z])", pm.group(2))
+        data = pm.group(2)
+        if re.search(r"[A-DF-Za-df-z]", data.replace("M", "").replace("L", "").replace("C", "").replace("Z", "")):
+            raise ValueError     # a command other than M L C Z: leave the group alone
         out = []
-        for part in parts:
-            if re.fullmatch(r"[MLCZ]", part):
+        for part in re.split(r"([MLCZ])", data):
+            if part in ("M", "L", "C", "Z"):
                 out.append(part)
             elif part.strip(" ,"):
                 pairs = _map_pairs(part, a, d, e, f)
                 if pairs is None:
                     raise ValueError
                 out.append(" ".join(pairs) + " ")
-            elif part.isalpha():
-                raise ValueError     # a command other than M L C Z: leave the group alone
         return f'{pm.group(1)}{"".join(out)}{pm.group(3)}'
 
     def rect(rm):

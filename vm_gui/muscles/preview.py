@@ -302,7 +302,7 @@ class PreviewPanel(QWidget):
         _label(self.plot, "bottom", *xl)
         _label(self.extra, "bottom", *xl)
         _label(self.plot, "left", *result.get("ylabel", ("Force", "N")))
-        _label(self.extra, "left", "Outputs" if xl[1] == "s" else "Passive force", "" if xl[1] == "s" else "F0")
+        _label(self.extra, "left", "Outputs" if xl[1] == "s" else "Passive", "" if xl[1] == "s" else "F0")
         muscles = list(dict.fromkeys(c["muscle"] for c in result["curves"]))
         strategies = list(dict.fromkeys(c["strategy"] for c in result["curves"]))
 
