@@ -2,6 +2,7 @@
 import json
 import os
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -172,7 +173,7 @@ def _bad_files(tmp_path, reference_dir):
     files = {
         "empty.json": b"",
         "truncated.mat": good[: len(good) // 2],
-        "truncated.json": open(gj, "rb").read()[:300],
+        "truncated.json": Path(gj).read_bytes()[:300],
         "garbage.mat": b"MATLAB 5.0 MAT-file" + os.urandom(300),
         "foreign.json": b'{"name": "not ours"}',
         "list.json": b"[1, 2, 3]",

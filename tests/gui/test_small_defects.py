@@ -209,3 +209,19 @@ def test_mat_save_as_writes_a_mat_fiber_type_copy_and_says_so(qtbot, win, tmp_pa
     back = vm_core.load(out)
     assert back.fiber_type_db.names() == win.mdb.fiber_type_db.names()
     assert back.names() == [m.name for m in win.mdb.muscles if m.name]
+
+
+def test_all_zero_fiber_type_draws_without_a_warning(qtbot, make_ft_window):
+    """Under the strict configuration a NumPy 'All-NaN slice' warning while
+    drawing the curves of an all-zero fiber type fails this test."""
+    from vm_core.fibertypes import NUMERIC_FIELDS, FiberType
+    db = FiberTypeDatabase()
+    ft = FiberType(name="Z")
+    for a in NUMERIC_FIELDS:
+        setattr(ft, a, 0.0)
+    db.fiber_types.append(ft)
+    w = make_ft_window(db)
+    w.resize(1200, 800)
+    w.grab()
+    QApplication.processEvents()
+    assert w.curves is not None and w.db.fiber_types[0].name == "Z"
