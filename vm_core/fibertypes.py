@@ -360,37 +360,11 @@ class FiberType:
 
     # -- build-tier validation -----------------------------------------------
     def check_for_model(self) -> None:
-        """Raise :class:`ValidationError` unless a model can be built (SPEC 1.4)."""
-        o = self.label
-        for a in NUMERIC_FIELDS:
-            v = getattr(self, a)
-            if not math.isfinite(v):
-                raise ValidationError(o, a, v, "must be a finite number")
-        rules = [
-            ("FL_omega", self.FL_omega > 0, "must be > 0"),
-            ("FL_beta", self.FL_beta > 0, "must be > 0"),
-            ("FL_rho", self.FL_rho > 0, "must be > 0"),
-            ("Vmax", self.Vmax < 0, "must be < 0 (a shortening velocity)"),
-            ("bV", self.bV > 0, "must be > 0"),
-            ("af", self.af > 0, "must be > 0"),
-            ("nf0", self.nf0 > 0, "must be > 0"),
-            ("f0.5", self.f05 > 0, "must be > 0"),
-            ("Fmin", 0 <= self.fmin < self.fmax, "must satisfy 0 <= Fmin < Fmax"),
-            ("Tf1", self.Tf1 >= 0, "must be >= 0"),
-            ("Tf2", self.Tf2 >= 0, "must be >= 0"),
-            ("Tf3", self.Tf3 > 0, "must be > 0"),
-            ("Tf4", self.Tf4 >= 0, "must be >= 0"),
-            ("TL", self.TL > 0, "must be > 0"),
-        ]
-        if self.has_sag:
-            rules.append(("TS", self.TS > 0, "must be > 0 when the type has sag (aS1 != aS2)"))
-        if self.has_yield:
-            rules.append(("VY", self.VY > 0, "must be > 0 when the type has yield (cY != 0)"))
-            rules.append(("TY", self.TY > 0, "must be > 0 when the type has yield (cY != 0)"))
-        for name, ok, rule in rules:
-            if not ok:
-                attr = {"f0.5": "f05", "Fmin": "fmin"}.get(name, name)
-                raise ValidationError(o, name, getattr(self, attr), rule)
+        """Raise :class:`ValidationError` unless a model can be built: the
+        build tier of SPEC 1.4 and the plausible ranges of SPEC 1.5 (the rules
+        are :func:`vm_core.domain.check_fiber_type`, one implementation)."""
+        from .domain import check_fiber_type
+        check_fiber_type(self.label, self.to_dict())
 
 
 @dataclass(frozen=True)
@@ -559,6 +533,30 @@ def check_general_entry(attr: str, value) -> float:
     if attr == "viscosity" and not x >= 0:
         raise ValidationError("database", attr, value, "must be >= 0")
     return x
+
+
+#: general parameters the muscle editor changes (the original BuildMuscles'
+#: Muscles menu: "Change specific tension", "Edit tendon properties")
+MUSCLE_EDITABLE_GENERAL = ("specific_tension", "cT", "kT", "LrT")
+
+
+def with_general_parameters(db: "FiberTypeDatabase", values: dict) -> "FiberTypeDatabase | None":
+    """A copy of *db* with the general parameters *values* (attr -> number or
+    text) set by the entry rules, or None when no value changes.
+
+    Raises
+    ------
+    ValidationError
+        Naming the first refused field and value; *db* is untouched.
+    """
+    checked = {attr: check_general_entry(attr, v) for attr, v in values.items()}
+    changed = {a: v for a, v in checked.items() if v != getattr(db.general, a)}
+    if not changed:
+        return None
+    out = db.copy()
+    for attr, v in changed.items():
+        setattr(out.general, attr, v)
+    return out
 
 
 # ---------------------------------------------------------------------------
