@@ -235,3 +235,19 @@ def test_open_path_with_fiber_types_uses_them(qtbot, win, tmp_path):
     assert win.open_path(shipped.path(shipped.SAMPLE_MUSCLES), fiber_types=str(ft))
     assert os.path.samefile(win.mdb.fiber_type_db.path, ft)
     assert win.new_on_fiber_types(str(ft)) and win.mdb.muscles == []
+
+
+def test_coefficients_window_follows_its_fiber_type(qtbot, make_ft_window):
+    w = make_ft_window()
+    shown = w.db.fiber_types[1]
+    w.edit_coefficients(1)
+    cw = w.coefficients_window
+    w.table.setCurrentIndex(w.model.index(0, 0))
+    w.delete_fiber_type()                             # the column before it goes
+    assert cw.model.fiber() is shown and shown.name in cw.windowTitle()
+    type_into(qtbot, cw.table, cw.model.index(cw.model.row_of("Tf2"), cw.model.VALUE), "33")
+    assert shown.Tf2 == 33 and w.db.fiber_types[0] is shown
+    w.act_undo.trigger()
+    w.act_undo.trigger()                              # the column is back: still the same type shown
+    assert w.db.fiber_types[1] is shown and cw.model.fiber() is shown
+    assert cw.fiber_combo.currentIndex() == 1
