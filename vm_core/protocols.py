@@ -103,9 +103,46 @@ def optimal_length(model, fascicle_length: float = 1.0) -> float:
     return (L0 * fascicle_length + L0T * tendon_length_at_force(p, general)) / 100.0
 
 
+class AdvisedModel:
+    """A model whose inputs first pass through the manual's input advice
+    (:mod:`vm_core.preprocess`): the length low-passed at *smooth_hz* (a
+    length held constant is left as it is), the activation raised to
+    *exponent*.  Everything else is the wrapped model's.
+
+    Parameters
+    ----------
+    model : Model
+    smooth_hz : float or None, Hz
+    exponent : float or None, 0 < X <= 1
+    """
+
+    def __init__(self, model, smooth_hz=None, exponent=None):
+        self.model, self.smooth_hz, self.exponent = model, smooth_hz, exponent
+
+    def __getattr__(self, name):
+        return getattr(self.model, name)
+
+    def inputs(self, time, length, activation):
+        """(length, activation) as the simulator gets them."""
+        from .preprocess import activation_power, smooth_length
+        length = np.asarray(length, float)
+        if self.smooth_hz is not None and np.ptp(length) > 0:
+            length = smooth_length(time, length, self.smooth_hz)
+        if self.exponent is not None:
+            activation = activation_power(activation, self.exponent)
+        return length, activation
+
+    def simulate(self, time, length, activation, frequency=None):
+        length, activation = self.inputs(time, length, activation)
+        return self.model.simulate(time, length, activation, frequency)
+
+
 def _run(model, name, t, length, activation, frequency=None) -> ProtocolResult:
     if frequency is None:
         frequency = np.zeros_like(t)
+    if isinstance(model, AdvisedModel):      # the result shows the inputs the simulator got
+        length, activation = model.inputs(t, length, activation)
+        model = model.model
     r = model.simulate(t, length, activation, frequency if model.needs_frequency else None)
     warnings = list(getattr(r, "warnings", []) or [])
     return ProtocolResult(name, np.asarray(r.time), np.asarray(length), np.asarray(r.activation),
@@ -247,7 +284,10 @@ def force_length(model, activation: float = 1.0, lengths=None, hold: float = 0.5
     while done < len(lengths):
         rows = lm_all[done:done + chunk]
         if batch is not None:
-            out = batch([model] * len(rows), t, rows, u, f, output="all")
+            inner, ub = model, u
+            if isinstance(model, AdvisedModel):     # constant lengths: only the activation changes
+                inner, ub = model.model, model.inputs(t, rows[0], u)[1]
+            out = batch([inner] * len(rows), t, rows, ub, f, output="all")
             for k in range(len(rows)):
                 xs.append(out["fascicle_length"][k, -1])
                 ys.append(out["force_f0"][k, -1])
@@ -279,6 +319,8 @@ def _batch_runner(model):
         from .model import Model, simulate_batch
     except Exception:   # pragma: no cover
         return None
+    if isinstance(model, AdvisedModel):
+        model = model.model
     if isinstance(model, Model) and model.mode == "fast":
         return simulate_batch
     return None
@@ -329,13 +371,13 @@ def run(model, protocol: str, **options) -> ProtocolResult:
 #: the settings each protocol takes, in :class:`ProtocolSettings`' names
 SETTINGS = {
     "twitch": ("length", "frequency", "duration"),
-    "tetanus": ("activation", "length", "frequency", "duration"),
-    "activation-ramp": ("activation", "length", "frequency"),
-    "sine-activation": ("activation", "length", "frequency", "duration"),
-    "stretch": ("activation", "frequency"),
-    "shortening": ("activation", "frequency"),
-    "force-length": ("activation", "frequency"),
-    "force-velocity": ("activation", "frequency"),
+    "tetanus": ("activation", "length", "frequency", "duration", "activation_exponent"),
+    "activation-ramp": ("activation", "length", "frequency", "activation_exponent"),
+    "sine-activation": ("activation", "length", "frequency", "duration", "activation_exponent"),
+    "stretch": ("activation", "frequency", "smooth_length", "activation_exponent"),
+    "shortening": ("activation", "frequency", "smooth_length", "activation_exponent"),
+    "force-length": ("activation", "frequency", "activation_exponent"),
+    "force-velocity": ("activation", "frequency", "smooth_length", "activation_exponent"),
 }
 
 #: length units of :class:`ProtocolSettings`: None means the optimal length
@@ -344,6 +386,8 @@ LENGTH_UNITS = {None: "optimal (fascicle at L0)", "Lpath": "fraction of Lpath", 
 #: limits of the settings (inclusive), with their units
 SETTING_LIMITS = {"activation": (0.0, 1.0, ""), "frequency": (0.0, 1000.0, "pps"),
                   "duration": (0.05, 60.0, "s")}
+#: the manual's input advice (vm_core.preprocess): cut-off range offered, exponent range
+ADVICE_LIMITS = {"smooth_length": (0.1, 499.0, "Hz"), "activation_exponent": (0.05, 1.0, "")}
 
 
 @dataclass
@@ -366,6 +410,12 @@ class ProtocolSettings:
     duration : float or None, s
         Length of the trace (twitch, sine) or of the recording around the
         stimulus (tetanus: the stimulus ends 0.3 s before the end).
+    smooth_length : float or None, Hz
+        Cut-off of the length low-pass (:func:`vm_core.preprocess.smooth_length`),
+        applied to the protocols whose length moves; None: off.
+    activation_exponent : float or None
+        Activation u replaced by u^X (:func:`vm_core.preprocess.activation_power`);
+        None: off.
     """
 
     activation: float | None = None
@@ -373,6 +423,8 @@ class ProtocolSettings:
     length_unit: str | None = None
     frequency: float | None = None
     duration: float | None = None
+    smooth_length: float | None = None
+    activation_exponent: float | None = None
 
     def check(self) -> None:
         """Refuse a value outside its limits (ValueError naming the setting)."""
@@ -383,6 +435,15 @@ class ProtocolSettings:
             if not (math.isfinite(v) and lo <= v <= hi):
                 u = f" {unit}" if unit else ""
                 raise ValueError(f"{name} {v:g}{u} is outside {lo:g}..{hi:g}{u}")
+        from .errors import ValidationError
+        from .preprocess import activation_power
+        if self.smooth_length is not None and not (math.isfinite(self.smooth_length) and self.smooth_length > 0):
+            raise ValueError(f"length smoothing {self.smooth_length:g} Hz must be > 0 (or off)")
+        if self.activation_exponent is not None:
+            try:
+                activation_power(0.5, self.activation_exponent)
+            except ValidationError as e:
+                raise ValueError(str(e)) from None
         if self.length_unit not in LENGTH_UNITS:
             raise ValueError(f"length unit {self.length_unit!r}: use one of Lpath, cm or none")
         if self.length_unit is not None:
@@ -425,4 +486,10 @@ def run_with_settings(model, protocol: str, settings: ProtocolSettings | None = 
     """Run *protocol* on *model* with the user's *settings* (see
     :class:`ProtocolSettings`; settings a protocol does not take are ignored)."""
     settings = settings or ProtocolSettings()
-    return run(model, protocol, **settings.options(protocol, model))
+    kw = settings.options(protocol, model)
+    takes = SETTINGS[protocol]
+    hz = settings.smooth_length if "smooth_length" in takes else None
+    x = settings.activation_exponent if "activation_exponent" in takes else None
+    if hz is not None or x is not None:
+        model = AdvisedModel(model, hz, x)
+    return run(model, protocol, **kw)

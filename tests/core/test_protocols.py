@@ -109,3 +109,20 @@ def test_settings_set_length_activation_frequency_and_duration(models):
 def test_settings_refuse_values_outside_their_limits(models, bad, word):
     with pytest.raises(ValueError, match=word):
         P.run_with_settings(models["natural-continuous"], "tetanus", P.ProtocolSettings(**bad))
+
+
+def test_settings_apply_the_manuals_input_advice(models):
+    m = models["natural-continuous"]
+    r = P.run_with_settings(m, "tetanus", P.ProtocolSettings(activation=0.25, activation_exponent=0.5))
+    assert r.activation.max() == pytest.approx(0.5)
+    plain = P.run_with_settings(m, "stretch", P.ProtocolSettings())
+    smooth = P.run_with_settings(m, "stretch", P.ProtocolSettings(smooth_length=5.0))
+    assert np.max(np.abs(smooth.length - plain.length)) > 1e-5        # the ramp's corners rounded
+    assert np.max(np.abs(np.diff(smooth.length, 2))) < 0.1 * np.max(np.abs(np.diff(plain.length, 2)))
+    # constant lengths are left alone (a sweep runs); a refused value names the setting
+    sweep = P.run_with_settings(m, "force-length", P.ProtocolSettings(smooth_length=5.0, activation_exponent=0.5))
+    assert sweep.is_sweep and len(sweep.x) == 25
+    with pytest.raises(ValueError, match="exponent"):
+        P.ProtocolSettings(activation_exponent=1.5).check()
+    with pytest.raises(ValueError, match="half the row rate"):
+        P.run_with_settings(m, "stretch", P.ProtocolSettings(smooth_length=5000))

@@ -90,6 +90,19 @@ def test_settings_reach_the_computation_and_are_remembered(qtbot):
     assert not bar.length.isEnabled() and not bar.duration.isEnabled() and bar.activation.isEnabled()
     assert w.wait_for_idle()
     assert jobs[-1]["settings"].frequency == 25
+    # the manual's input advice: off by default, greyed where it changes nothing
+    assert (jobs[-1]["settings"].smooth_length, jobs[-1]["settings"].activation_exponent) == (None, None)
+    assert not bar.smooth_length.isEnabled() and bar.activation_exponent.isEnabled()
+    choose(w.preview.protocol, "stretch")
+    assert bar.smooth_length.isEnabled()
+    assert bar.smooth_length.specialValueText() == "off"
+    bar.smooth_length.stepUp()                       # from "off" to the first valid cut-off
+    bar.smooth_length.setValue(8)
+    bar.activation_exponent.setValue(0.5)
+    assert w.wait_for_idle()
+    assert (jobs[-1]["settings"].smooth_length, jobs[-1]["settings"].activation_exponent) == (8, 0.5)
+    choose(w.preview.protocol, "twitch")
+    assert not bar.smooth_length.isEnabled() and not bar.activation_exponent.isEnabled()
     # centimetres keep their own value
     choose(bar.length_unit, "cm")
     bar.length.setValue(31.5)
@@ -97,6 +110,7 @@ def test_settings_reach_the_computation_and_are_remembered(qtbot):
     b2 = w2.preview.settings_bar
     v = b2.value()
     assert (v.activation, v.length_unit, v.length, v.frequency, v.duration) == (0.4, "cm", 31.5, 25, 1.5)
+    assert (v.smooth_length, v.activation_exponent) == (8, 0.5)
     choose(b2.length_unit, "Lpath")
     assert b2.length.value() == 0.95
 

@@ -1,5 +1,6 @@
 """The preview's settings: activation, musculotendon length, FES stimulus
-rate and duration, remembered between sessions (QSettings).
+rate, duration, and the manual's input advice (length smoothing, activation
+exponent), remembered between sessions (QSettings).
 
 The bar only collects numbers; what each protocol takes, the limits and the
 length conversion are the core's (:class:`vm_core.protocols.ProtocolSettings`).
@@ -14,8 +15,6 @@ from vm_gui.common.recent import settings as app_settings
 
 APP_NAME = "vm-muscles"
 GROUP = "preview"
-#: stored value for "the protocol's default" in the spin boxes with a special text
-DEFAULT = -1.0
 #: length shown per unit the first time (fraction of Lpath, cm)
 LENGTH_START = {"Lpath": 0.9, "cm": 10.0}
 
@@ -26,7 +25,8 @@ def _spin(name, lo, hi, step, decimals, suffix, tip, special=None):
     s.setDecimals(decimals)
     s.setSingleStep(step)
     if special is not None:
-        s.setRange(DEFAULT, hi)
+        # the special text sits one step below the first valid value: stepping up from it is valid
+        s.setRange(lo - step, hi)
         s.setSpecialValueText(special)
     else:
         s.setRange(lo, hi)
@@ -65,6 +65,16 @@ class PreviewSettingsBar(QWidget):
         self.duration = _spin("preview_duration", dlo, dhi, 0.1, 2, f" {du}",
                               "Length of the trace (twitch, sine), or of the recording around a tetanus "
                               "(its stimulus ends 0.3 s before the end)", special="default")
+        slo, shi, su = protocols.ADVICE_LIMITS["smooth_length"]
+        self.smooth_length = _spin("preview_smooth_length", slo, shi, 1, 1, f" {su}",
+                                   "Low-pass the musculotendon length at this cut-off before simulating (a "
+                                   "zero-phase 2nd-order Butterworth, the manual's advice for kinematic data); "
+                                   "for the protocols whose length moves", special="off")
+        xlo, xhi, _xu = protocols.ADVICE_LIMITS["activation_exponent"]
+        self.activation_exponent = _spin("preview_activation_exponent", xlo, xhi, 0.05, 2, "",
+                                         "Replace the activation u by u^X before simulating (0 < X <= 1; the "
+                                         "manual's Appendix C suggests 1/2, or 1/3 below 5 units per fiber type)",
+                                         special="off")
         self._lengths = dict(LENGTH_START)
         self._loading = False
 
@@ -74,7 +84,9 @@ class PreviewSettingsBar(QWidget):
         for key, text, widgets in (("activation", "Activation:", [self.activation]),
                                    ("length", "Length:", [self.length_unit, self.length]),
                                    ("frequency", "FES rate:", [self.frequency]),
-                                   ("duration", "Duration:", [self.duration])):
+                                   ("duration", "Duration:", [self.duration]),
+                                   ("smooth_length", "Smooth length:", [self.smooth_length]),
+                                   ("activation_exponent", "Activation exponent:", [self.activation_exponent])):
             lab = QLabel(text)
             self.labels[key] = lab
             lay.addWidget(lab)
@@ -83,7 +95,8 @@ class PreviewSettingsBar(QWidget):
             lay.addSpacing(8)
         lay.addStretch(1)
         self.load()
-        for s in (self.activation, self.length, self.frequency, self.duration):
+        for s in (self.activation, self.length, self.frequency, self.duration, self.smooth_length,
+                  self.activation_exponent):
             s.valueChanged.connect(self._edited)
         self.length_unit.currentIndexChanged.connect(self._unit_changed)
 
@@ -93,11 +106,12 @@ class PreviewSettingsBar(QWidget):
         unit = self.unit()
 
         def opt(spin):
-            return None if spin.value() == DEFAULT else spin.value()
+            return None if spin.value() == spin.minimum() else spin.value()
 
         return protocols.ProtocolSettings(
             activation=self.activation.value(), length=self.length.value() if unit else None,
-            length_unit=unit, frequency=opt(self.frequency), duration=opt(self.duration))
+            length_unit=unit, frequency=opt(self.frequency), duration=opt(self.duration),
+            smooth_length=opt(self.smooth_length), activation_exponent=opt(self.activation_exponent))
 
     def unit(self) -> str | None:
         """The length unit: "Lpath", "cm" or None (the optimal length)."""
@@ -111,10 +125,10 @@ class PreviewSettingsBar(QWidget):
             if "length_unit" in values:
                 self.length_unit.setCurrentIndex(self.length_unit.findData(values["length_unit"] or ""))
                 self._show_unit()
-            for key in ("activation", "length", "frequency", "duration"):
+            for key in ("activation", "length", "frequency", "duration", "smooth_length", "activation_exponent"):
                 if key in values:
-                    v = values[key]
-                    getattr(self, key).setValue(DEFAULT if v is None else v)
+                    v, spin = values[key], getattr(self, key)
+                    spin.setValue(spin.minimum() if v is None else v)
         finally:
             self._loading = False
         self._edited()
@@ -123,7 +137,9 @@ class PreviewSettingsBar(QWidget):
         """Grey out what *protocol* does not take (the rate without FES)."""
         takes = protocols.SETTINGS.get(protocol, ())
         for key, widgets in (("activation", [self.activation]), ("length", [self.length_unit, self.length]),
-                             ("frequency", [self.frequency]), ("duration", [self.duration])):
+                             ("frequency", [self.frequency]), ("duration", [self.duration]),
+                             ("smooth_length", [self.smooth_length]),
+                             ("activation_exponent", [self.activation_exponent])):
             on = key in takes and (key != "frequency" or fes)
             self.labels[key].setEnabled(on)
             for w in widgets:
@@ -167,6 +183,8 @@ class PreviewSettingsBar(QWidget):
         s.setValue("length_cm", self._lengths["cm"])
         s.setValue("frequency", self.frequency.value())
         s.setValue("duration", self.duration.value())
+        s.setValue("smooth_length", self.smooth_length.value())
+        s.setValue("activation_exponent", self.activation_exponent.value())
         s.endGroup()
         s.sync()
 
@@ -188,8 +206,10 @@ class PreviewSettingsBar(QWidget):
             unit = s.value("length_unit", "") or ""
             self.length_unit.setCurrentIndex(max(0, self.length_unit.findData(unit)))
             self._show_unit()
-            self.frequency.setValue(num("frequency", DEFAULT))
-            self.duration.setValue(num("duration", DEFAULT))
+            self.frequency.setValue(num("frequency", self.frequency.minimum()))
+            self.duration.setValue(num("duration", self.duration.minimum()))
+            self.smooth_length.setValue(num("smooth_length", self.smooth_length.minimum()))
+            self.activation_exponent.setValue(num("activation_exponent", self.activation_exponent.minimum()))
         finally:
             self._loading = False
             s.endGroup()
