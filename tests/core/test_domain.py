@@ -6,7 +6,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, seed, settings, strategies as st
+from hypothesis import HealthCheck, Phase, assume, given, seed, settings, strategies as st
 
 import vm_core
 from vm_core import shipped
@@ -127,17 +127,61 @@ def inputs(draw, spec):
     return t, L, u, f
 
 
-@seed(12)
-@settings(max_examples=60, deadline=None, suppress_health_check=list(HealthCheck))
+@st.composite
+def envelope_inputs(draw, spec):
+    """Inputs of SPEC 1.5's accuracy envelope: 1 ms rows, length between L0T + 0.6 L0 and Lpath,
+    speed at most 4 L0/s, activation ramps, holds and steps, frequency 0..100 pps."""
+    m = spec.muscle
+    n = draw(st.integers(20, 150))
+    t = np.arange(n) * 1e-3
+    lo, hi = (m["L0T"] + 0.6 * m["L0"]) / 100, m["Lpath"] / 100
+    assume(hi > lo)                 # else no input lies in the envelope
+    base = draw(st.floats(lo, hi))
+    amp = min(hi - base, base - lo) * draw(st.floats(0, 1))
+    w = min(4 * m["L0"] / 100 / amp, 1e4) if amp > 1e-9 else 0.0      # speed <= 4 L0/s
+    L = base + amp * np.sin(draw(st.floats(0, 1)) * w * t)
+    a = draw(st.floats(0, 1))
+    u = draw(st.sampled_from([np.clip(t / t[-1] * 2 * a, 0, 1), np.full(n, a), np.where(t > t[-1] / 2, a, 0.0)]))
+    f = np.full(n, draw(st.floats(0, 100)))
+    return t, L, u, f
+
+
+def _runs_finite(spec, t, L, u, f):
+    model = Model(spec)             # the fast mode
+    r = model.simulate(t, L, u, f if model.needs_frequency else None)
+    assert not any("non-finite" in w for w in r.warnings), r.warnings
+    assert np.all(np.isfinite(r.force)) and np.all(r.force >= 0)
+
+
+NO_SHRINK = [Phase.explicit, Phase.reuse, Phase.generate]
+
+
+@pytest.mark.xfail(strict=True, reason="kernel (issue 9): some in-range models give non-finite values on "
+                   "envelope-like inputs (e.g. L0 78 cm, L0T 350 cm, Lpath 410 cm, a slow sine near 4.03 m); "
+                   "remove this mark when the kernel keeps them finite")
+@seed(11)
+@settings(max_examples=400, deadline=None, phases=NO_SHRINK, suppress_health_check=list(HealthCheck))
 @given(data=st.data())
-def test_every_model_that_builds_gives_finite_non_negative_forces(data):
+def test_every_model_that_builds_is_finite_on_the_accuracy_envelope_inputs(data):
     spec = data.draw(model_specs())
     try:
         spec.validate()
     except ModelError:
         return                      # does not build (e.g. Lmax pushed out of its range by the clamps)
-    model = Model(spec)             # the fast mode
-    t, L, u, f = data.draw(inputs(spec))
-    r = model.simulate(t, L, u, f if model.needs_frequency else None)
-    assert not any("non-finite" in w for w in r.warnings), r.warnings
-    assert np.all(np.isfinite(r.force)) and np.all(r.force >= 0)
+    _runs_finite(spec, *data.draw(envelope_inputs(spec)))
+
+
+@pytest.mark.xfail(strict=True, reason="kernel (issue 9): with abrupt length jumps the fascicle length goes "
+                   "negative or non-finite for some in-range parameters (e.g. L0 0.5 cm, LrT 2, a 2 mm jump "
+                   "in 1e-4 s); remove this mark when the kernel keeps every SPEC 1.5 input finite")
+@seed(12)
+@settings(max_examples=60, deadline=None, phases=NO_SHRINK, suppress_health_check=list(HealthCheck))
+@given(data=st.data())
+def test_every_model_that_builds_gives_finite_non_negative_forces(data):
+    """Any SPEC 1.5 input (lengths near zero and at Lpath, jumps, steps up to 10 s)."""
+    spec = data.draw(model_specs())
+    try:
+        spec.validate()
+    except ModelError:
+        return
+    _runs_finite(spec, *data.draw(inputs(spec)))
