@@ -85,7 +85,10 @@ def parse_method(s: str) -> tuple[str, float]:
     """Parse a stored method string into (method, g)."""
     s = (s or "default").strip()
     if s.endswith("-geometric"):
-        g = float(s[: -len("-geometric")].strip().replace("_", "x"))
+        text = s[: -len("-geometric")].strip()
+        if "_" in text:
+            raise ValueError(f"unknown apportion method {s!r}")
+        g = float(text)
         if not math.isfinite(g):
             raise ValueError(f"apportion method {s!r}: the fractional increase must be finite")
         return "geometric", g

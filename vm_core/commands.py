@@ -298,6 +298,8 @@ class PasteFiberType(Command):
         if self.from_sl is not None:
             ft.rescale_fl_for_sarcomere(self.from_sl, self.db.general.sarcomere_length)
         if self.index is None:
+            from .limits import MAX_FIBER_TYPES, check_room
+            check_room("fiber-type database", "fiber types", len(self.db.fiber_types), 1, MAX_FIBER_TYPES)
             ft.name = self.db.unique_name(ft.name)
             self.db.fiber_types.append(ft)
         else:

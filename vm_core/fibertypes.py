@@ -586,6 +586,8 @@ class FiberTypeDatabase(NamedCollection):
     def add_copy(self, source: str | int | None = None, name: str | None = None) -> FiberType:
         """Append a copy of fiber type *source* (default: the first, or a new
         default type when the database is empty) under a new unique name."""
+        from .limits import MAX_FIBER_TYPES, check_room
+        check_room("fiber-type database", "fiber types", len(self.fiber_types), 1, MAX_FIBER_TYPES)
         if self.fiber_types:
             src = self[source] if source is not None else self.fiber_types[0]
             ft = src.copy()

@@ -74,10 +74,11 @@ def check_unit_count(owner: str, fiber_type: str, value) -> int:
     return n
 
 
-def check_count(owner: str, what: str, n: int, limit: int) -> None:
-    """Refuse more than *limit* items of *what* (fiber types, muscles)."""
-    if n > limit:
-        raise ValidationError(owner, f"number of {what}", n, f"at most {limit} {what}")
+def check_room(owner: str, what: str, n_now: int, adding: int, limit: int) -> None:
+    """Refuse adding *adding* items of *what* to *n_now* beyond *limit*
+    (fiber types per database, muscles per database), before anything is added."""
+    if n_now + adding > limit:
+        raise ValidationError(owner, f"number of {what}", n_now + adding, f"at most {limit} {what} per database")
 
 
 def lmax_plausible(lmax) -> bool:

@@ -466,6 +466,8 @@ class MuscleDatabase(NamedCollection):
             a.method, a.g, a.units = method, gg, units
 
     def add_muscle(self, muscle: Muscle | None = None, index: int | None = None) -> int:
+        from .limits import MAX_MUSCLES, check_room
+        check_room("muscle database", "muscles", len(self.muscles), 1, MAX_MUSCLES)
         m = muscle.copy() if muscle is not None else Muscle()
         if index is None:
             index = len(self.muscles)

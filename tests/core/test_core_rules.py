@@ -117,3 +117,19 @@ def test_mat_fiber_types_are_named_not_copied(mdb, tmp_path):
     assert not plan.write and plan.stored == os.path.join("ft", "mine.mat")
     assert mdb.save(tmp_path / "m.mat") == [str(tmp_path / "m.mat")]
     assert vm_core.load(tmp_path / "m.mat").fiber_type_db.path == str(tmp_path / "ft" / "mine.mat")
+
+
+def test_database_size_limits_at_entry(mdb):
+    from vm_core.limits import MAX_FIBER_TYPES, MAX_MUSCLES
+    ft = mdb.fiber_type_db
+    while len(ft.fiber_types) < MAX_FIBER_TYPES:
+        ft.add_copy()
+    with pytest.raises(ValidationError, match="at most 100 fiber types"):
+        ft.add_copy()
+    with pytest.raises(ValidationError, match="at most 100 fiber types"):
+        C.PasteFiberType(ft, ft.fiber_types[0]).redo()
+    assert len(ft.fiber_types) == MAX_FIBER_TYPES
+    mdb.muscles.extend(Muscle(f"m{k}") for k in range(MAX_MUSCLES - len(mdb.muscles)))
+    with pytest.raises(ValidationError, match="at most 10000 muscles"):
+        C.AddMuscle(mdb).redo()
+    assert len(mdb.muscles) == MAX_MUSCLES
