@@ -141,3 +141,15 @@ def test_long_runs_show_progress_and_give_the_same_result(mdb, tmp_path, capsys)
     long_t = np.arange(0, 3000.0, 1.0)
     assert cli_sim.expected_seconds(model, long_t) > cli_sim.PROGRESS_AFTER_S
     assert cli_sim.expected_seconds(model, t) < cli_sim.PROGRESS_AFTER_S
+
+
+def test_cli_shows_progress_on_stderr_for_a_long_run(tmp_path, capsys, monkeypatch):
+    from vm_core import cli_sim
+    monkeypatch.setattr(cli_sim, "PROGRESS_AFTER_S", 0.0)     # every run counts as long here
+    t = np.arange(0, 0.2, 1e-3)
+    _write_csv(tmp_path / "in.csv", t, np.full_like(t, 0.145), np.clip(t / 0.1, 0, 1))
+    assert main(["simulate", shipped.path(shipped.SAMPLE_MUSCLES), "--muscle", "Brachialis", "--input",
+                 str(tmp_path / "in.csv"), "--output", str(tmp_path / "out.csv")]) == 0
+    err = capsys.readouterr().err
+    assert "simulating Brachialis" in err and "100%" in err
+    assert len(_read_force(tmp_path / "out.csv")) == len(t)
