@@ -1,17 +1,20 @@
 """The runnable muscle model (SPEC section 8)."""
 from __future__ import annotations
 
+import hashlib
 import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import kernel as K
-from .inputs import (MAX_SPAN_S, check_frequency, check_hmax, check_length, check_mode, check_step,
-                     check_trace, clip_activation)
+from . import _vmkernel as CK
+from . import layout as K
+from .inputs import (MAX_SPAN_S, MAX_STEP_S, MIN_STEP_S, check_frequency, check_hmax,
+                     check_length, check_mode, check_step, check_trace, clip_activation)
 from .spec import ModelError, ModelSpec
 
 L_RANGE = (0.5, 1.8)
+_INF = math.inf
 DEFAULT_HMAX = 1e-3
 
 
@@ -47,25 +50,23 @@ def _ranges(time, L, lo=L_RANGE[0], hi=L_RANGE[1]):
     return out
 
 
-def _plan_of(state):
-    """The integrator's bookkeeping from a saved state (older states: zeros)."""
-    plan = np.zeros(K.PLAN_SIZE)
-    saved = np.asarray(state.get("plan", ()), dtype=float).ravel()[:K.PLAN_SIZE]
-    plan[:saved.shape[0]] = saved
-    return plan
-
-
 def _check_inputs(time, length, activation, frequency, needs_frequency):
     """The SPEC 1.5 input rules (one implementation: :mod:`.inputs`)."""
     return check_trace(time, length, activation, frequency, needs_frequency)
+
+
+# get_state() snapshots carry this; set_state() refuses any other (SPEC 8)
+STATE_VERSION = f"vm-kernel-{CK.VERSION}"
 
 
 class Model:
     """A muscle model with one recruitment strategy.
 
     Use ``simulate`` for whole traces, ``reset``/``step`` for control loops.
-    ``mode`` is 'fast' (compiled fixed step, default) or 'reference'
-    (scipy Radau, analytic Jacobian, tight tolerances).
+    ``mode`` is 'fast' (the C kernel's fixed-step scheme, default) or
+    'reference' (scipy BDF on the C kernel's full right-hand side with its
+    analytic Jacobian, tight tolerances, restarted at every input switch;
+    Radau where BDF cannot finish a piece; ``method="Radau"`` also works).
     """
 
     def __init__(self, spec: ModelSpec, initial="equilibrium", mode="fast",
@@ -80,17 +81,21 @@ class Model:
         self.atol = atol
         self.method = method
         self.G, self.TP, self.UT, self.UP, self.UTHR = spec.arrays()
+        try:
+            self._km = CK.KernelModel(self.G, self.TP, self.UT, self.UP, self.UTHR)
+            self._sim = CK.KernelSim(self._km, self.hmax)
+        except ValueError as e:
+            raise ModelError(f"model {spec.name!r}: {e}") from None
         self._f0 = float(self.G[K.G_F0])      # (step() runs in a 1 kHz loop)
         self._needs_f = spec.strategy == "intramuscular-fes"
-        self._A = self._new_cache()     # the units' Af cache (integrator state)
-        self._dA = np.zeros(2 * self.TP.shape[0])
-        self._C = np.zeros(2 * self.TP.shape[0])
-        self._dC = np.zeros(2 * self.TP.shape[0])
-        self._y = None
-        self._plan = np.zeros(K.PLAN_SIZE)
-        self._last = None     # (lmt cm, u, f) of the previous step call
+        self._exact = initial == "equilibrium"
+        self._advance = self._sim.advance
+        h = hashlib.sha256()
+        for a in (self.G, self.TP, self.UT, self.UP, self.UTHR):
+            h.update(np.ascontiguousarray(a).tobytes())
+        self._fingerprint = h.hexdigest()
+        self._started = False     # a state exists (reset, simulate or set_state)
         self._time = 0.0
-
     # ---- descriptive -----------------------------------------------------
     name = property(lambda self: self.spec.name)
     strategy = property(lambda self: self.spec.strategy)
@@ -109,67 +114,108 @@ class Model:
                     atol=self.atol, method=self.method)
         args.update(kw)
         m = Model(self.spec, **args)
-        if self._y is not None:
+        if self._started:
             m.set_state(self.get_state())
         return m
 
     # ---- state -----------------------------------------------------------
     def initial_state(self, length_m):
-        return K.init_state(self.G, self.TP, self.UT, float(length_m) * 100.0,
-                            self.initial == "equilibrium")
+        """The initial state vector (layout: csrc/vm_kernel.h) at musculotendon length (m)."""
+        y = np.empty(self._km.state_size)
+        self._km.init_state(float(length_m) * 100.0, self._exact, y)
+        return y
 
     def passive_length(self, length_m):
         """Fascicle length (L0) at passive equilibrium for musculotendon length (m)."""
-        return float(K.passive_equilibrium(self.G, float(length_m) * 100.0))
+        return float(self._km.passive_equilibrium(float(length_m) * 100.0))
 
     def reset(self, length, activation=0.0, frequency=0.0):
         """Start a step loop at the initial state for musculotendon length (m)."""
         length = check_length(length)
         u = clip_activation(activation)
         f = check_frequency(frequency)
-        self._y = self.initial_state(length)
-        self._last = (length * 100.0, u, f)
-        self._plan = np.zeros(K.PLAN_SIZE)
-        self._A = self._new_cache()
+        fse = self._sim.reset(length * 100.0, u, f, self._exact)
+        self._started = True
         self._time = 0.0
-        return float(K.tendon(self.G, self._last[0], self._y[0])[0]) * self.f0
+        return fse * self._f0
 
     def get_state(self) -> dict:
-        """Full state (a copy): restoring it continues a run bit for bit."""
-        if self._y is None:
+        """An opaque snapshot of the full state (a copy): ``set_state`` on a
+        model of the same muscle, strategy and version continues bit for bit."""
+        if not self._started:
             raise ModelError("the model has no state yet: call reset(length) first")
-        return {"y": self._y.copy(), "last": tuple(self._last), "time": self._time,
-                "plan": self._plan.copy(), "cache": self._A.copy()}
+        y = np.empty(self._km.state_size)
+        plan = np.empty(CK.PLAN_SIZE)
+        cache = np.empty(self._km.cache_size)
+        last = np.empty(3)
+        self._sim.get_state(y, plan, cache, last)
+        return {"version": STATE_VERSION, "model": self._fingerprint,
+                "strategy": self.spec.strategy, "y": y, "plan": plan, "cache": cache,
+                "last": tuple(float(x) for x in last), "time": self._time}
 
     def set_state(self, state: dict):
-        self._y = np.array(state["y"], dtype=float, copy=True)
-        self._last = tuple(state["last"])
-        self._time = float(state["time"])
-        self._plan, self._A = self._integrator_state(state)
+        """Continue from a ``get_state`` snapshot of this model; another
+        muscle's, strategy's or version's snapshot raises ValueError."""
+        self._load_state(state)
+        self._started = True
 
-    def _new_cache(self):
-        return np.zeros(K.work_size(self.TP.shape[0], self.UT.shape[0]))
-
-    def _integrator_state(self, state):
-        """plan and Af cache from a saved state; a state without a usable
-        cache gets an empty one, refilled from y at the next step."""
-        plan = _plan_of(state)
-        A = self._new_cache()
-        cache = state.get("cache")
-        if cache is not None and np.shape(cache) == A.shape:
-            A[:] = cache
-        else:
-            plan[4] = 0.0       # "unit filters staggered, cache filled": no
-        return plan, A
+    def _load_state(self, state):
+        if not isinstance(state, dict):
+            raise ModelError(f"state: expected a dict from get_state(), got {type(state).__name__}")
+        if state.get("version") != STATE_VERSION:
+            raise ModelError(f"state: version {state.get('version')!r} is not this "
+                             f"simulator's ({STATE_VERSION})")
+        if state.get("strategy") != self.spec.strategy:
+            raise ModelError(f"state: saved with strategy {state.get('strategy')!r}, "
+                             f"this model is {self.spec.strategy}")
+        if state.get("model") != self._fingerprint:
+            raise ModelError(f"state: saved from another muscle or parameter set, "
+                             f"not {self.spec.name!r}")
+        try:
+            arrs = [np.ascontiguousarray(state[k], dtype=float).ravel()
+                    for k in ("y", "plan", "cache", "last")]
+            t = float(state["time"])
+        except (KeyError, TypeError, ValueError) as e:
+            raise ModelError(f"state: damaged ({e})") from None
+        if not math.isfinite(t):
+            raise ModelError(f"state time: not finite ({t!r})")
+        self._sim.set_state(*arrs)      # lengths and finiteness checked (ValueError)
+        self._time = t
 
     @property
     def state_vector(self):
-        return None if self._y is None else self._y.copy()
+        if not self._started:
+            return None
+        y = np.empty(self._km.state_size)
+        self._sim.get_state(y, np.empty(CK.PLAN_SIZE), np.empty(self._km.cache_size),
+                            np.empty(3))
+        return y
 
     def step(self, dt, length, activation, frequency=None):
         """Advance dt seconds, inputs linear from the previous call's values to
         these; returns the force in N. (Always the fast integrator.)"""
-        if self._y is None:
+        # the 1 kHz path: valid inputs pass SPEC 1.5's rules (the limits of
+        # .inputs) in one expression; anything else goes through .inputs'
+        # checks, which raise the message naming the input
+        try:
+            h = float(dt)
+            lmt = float(length) * 100.0
+            u = float(activation)
+            f = 0.0 if frequency is None else float(frequency)
+        except (TypeError, ValueError, OverflowError):
+            return self._step_checked(dt, length, activation, frequency)
+        t = self._time + h
+        if not (self._started and MIN_STEP_S <= h <= MAX_STEP_S and t <= MAX_SPAN_S
+                and 0.0 < lmt < _INF and -_INF < u < _INF and 0.0 <= f < _INF
+                and (frequency is not None or not self._needs_f)):
+            return self._step_checked(dt, length, activation, frequency)
+        fse = self._advance(h, lmt, 0.0 if u < 0.0 else (1.0 if u > 1.0 else u), f)
+        self._time = t
+        return fse * self._f0
+
+    def _step_checked(self, dt, length, activation, frequency):
+        """step() through the input rules of :mod:`.inputs` (raising their messages)."""
+        if not self._started:
             raise ModelError("call reset(length) before step()")
         where = f" at t = {self._time + float(dt) if isinstance(dt, (int, float)) else dt!r}"
         dt = check_step(dt, where)
@@ -184,21 +230,21 @@ class Model:
             f = 0.0
         else:
             f = check_frequency(frequency, where)
-        l0, u0, f0 = self._last
-        fse = K.fast_advance(dt, l0, lmt, u0, u, f0, f, self._y, self.G, self.TP, self.UT,
-                             self.UP, self.UTHR, self.hmax, self._A, self._dA, self._C,
-                             self._dC, self._plan)
-        self._last = (lmt, u, f)
+        fse = self._advance(dt, lmt, u, f)
         self._time += dt
         return fse * self._f0
 
     @property
     def fascicle_length(self):
-        return float(self._y[0])
+        if not self._started:
+            raise ModelError("the model has no state yet: call reset(length) first")
+        return self._sim.L
 
     @property
     def fascicle_velocity(self):
-        return float(self._y[1])
+        if not self._started:
+            raise ModelError("the model has no state yet: call reset(length) first")
+        return self._sim.V
 
     # ---- whole traces ----------------------------------------------------
     def simulate(self, time, length, activation, frequency=None, mode=None, state=None):
@@ -207,29 +253,30 @@ class Model:
         mode = self.mode if mode is None else check_mode(mode)
         time, length, activation, frequency = _check_inputs(
             time, length, activation, frequency, self.needs_frequency)
-        lmt = length * 100.0
-        u = np.clip(activation, 0.0, 1.0)
+        lmt = np.ascontiguousarray(length * 100.0)
+        u = np.ascontiguousarray(np.clip(activation, 0.0, 1.0))
+        frequency = np.ascontiguousarray(frequency)
+        time = np.ascontiguousarray(time)
         if state is not None:
-            y = np.array(state["y"], dtype=float, copy=True)
-            plan, A = self._integrator_state(state)
+            self._load_state(state)
         else:
-            y = self.initial_state(length[0])
-            plan = np.zeros(K.PLAN_SIZE)
-            A = self._new_cache()
+            self._sim.reset(lmt[0], u[0], frequency[0], self._exact)
+        self._started = True
+        n = time.shape[0]
         if mode == "fast":
-            n = time.shape[0]
             of = np.empty(n)
             oL = np.empty(n)
             oV = np.empty(n)
-            K.fast_run(time, lmt, u, frequency, y, self.G, self.TP, self.UT, self.UP,
-                       self.UTHR, self.hmax, of, oL, oV, plan, A)
+            self._sim.run(time, lmt, u, frequency, of, oL, oV)
         else:
-            of, oL, oV, y = self._reference(time, lmt, u, frequency, y)
+            y0 = np.empty(self._km.state_size)
+            plan = np.empty(CK.PLAN_SIZE)
+            cache = np.empty(self._km.cache_size)
+            self._sim.get_state(y0, plan, cache, np.empty(3))
+            of, oL, oV, y = self._reference(time, lmt, u, frequency, y0)
             plan[4] = 0.0    # y is synchronous: the fast mode refills its cache from it
-        self._y = y
-        self._plan = plan
-        self._A = A
-        self._last = (lmt[-1], u[-1], frequency[-1])
+            last = np.array([lmt[-1], u[-1], frequency[-1]])
+            self._sim.set_state(np.ascontiguousarray(y), plan, cache, last)
         self._time = float(time[-1])
         return self._result(time, of, oL, oV, u, frequency)
 
@@ -252,24 +299,120 @@ class Model:
                          warnings=warnings)
 
     def _reference(self, time, lmt, u, freq, y0):
+        """scipy BDF (or ``self.method``) with the analytic Jacobian, restarted at
+        every instant where an input crosses a switch of the right-hand side
+        (a recruitment threshold: the envelope jumps from 0 to Fmin; FES: the
+        sag switch f/f0.5 = 0.1 and U > 0). Each piece evaluates the inputs
+        strictly inside it, so its first step already sees the new branch: a
+        unit recruited from rest sits exactly on the rise/fall switch
+        (f_int = f_eff = 0), and a predictor from before the jump puts Newton
+        on the fall branch, then the rise one; when the fall time constant is
+        more than about twice the rise one (short fascicles: Tf1 L^2 against
+        Tf3 / L) Newton diverges at every step size and BDF ends with
+        "Required step size is less than spacing between numbers". A piece
+        the method cannot finish within its effort cap is redone with Radau."""
         from scipy.integrate import solve_ivp
-        G, TP, UT, UP, UTHR = self.G, self.TP, self.UT, self.UP, self.UTHR
+        from scipy.sparse import csc_matrix
+        km = self._km
         n = time.shape[0]
+        ny = y0.shape[0]
         if n == 1:
-            fse = K.tendon(G, lmt[0], y0[0])[0]
+            fse = km.tendon(lmt[0], y0[0])
             return np.array([fse]), np.array([y0[0]]), np.array([y0[1]]), y0
+        calls = [0, 0]      # right-hand side calls of this piece, its cap
+
+        class _Stalled(Exception):
+            pass
 
         def fun(t, y):
-            return K.ref_rhs(t, y, time, lmt, u, freq, G, TP, UT, UP, UTHR)
+            calls[0] += 1
+            if calls[0] > calls[1]:
+                raise _Stalled
+            t = lo_hi[0] if t < lo_hi[0] else (lo_hi[1] if t > lo_hi[1] else t)
+            dy = np.empty(ny)     # the C kernel's full right-hand side (SPEC 4)
+            km.rhs(t, np.ascontiguousarray(y, dtype=float), time, lmt, u, freq, dy, None)
+            return dy
 
-        def jac(t, y):
-            return K.ref_jac(t, y, time, lmt, u, freq, G, TP, UT, UP, UTHR)
+        def jac(t, y):      # ... and its analytic Jacobian, sparse (each unit couples
+            #                 to L, V and Y only): a sparse LU, no BLAS threads
+            t = lo_hi[0] if t < lo_hi[0] else (lo_hi[1] if t > lo_hi[1] else t)
+            dy = np.empty(ny)
+            J = np.empty((ny, ny))
+            km.rhs(t, np.ascontiguousarray(y, dtype=float), time, lmt, u, freq, dy, J)
+            return csc_matrix(J)
         dtmin = float(np.min(np.diff(time)))
-        sol = solve_ivp(fun, (time[0], time[-1]), y0, method=self.method, jac=jac,
-                        t_eval=time, rtol=self.rtol, atol=self.atol,
-                        max_step=min(1e-3, dtmin), first_step=min(1e-6, dtmin))
-        if sol.status != 0 or sol.y.shape[1] != n:
-            raise ModelError(f"reference solver failed: {sol.message}")
-        Y = sol.y
-        of = np.array([K.tendon(G, lmt[k], Y[0, k])[0] for k in range(n)])
+        cuts = _switch_times(self.spec.strategy, time, u, freq, self.UTHR, self.TP[:, K.T_F05])
+        edges = np.concatenate(([time[0]], cuts, [time[-1]]))
+        Y = np.empty((y0.shape[0], n))
+        Y[:, 0] = y0
+        y = np.array(y0, dtype=float)
+        k = 1           # next sample to fill
+        lo_hi = [0.0, 0.0]
+        for a, b in zip(edges[:-1], edges[1:]):
+            kb = int(np.searchsorted(time, b, side="right"))
+            t_eval = time[k:kb]
+            if t_eval.shape[0] == 0 or t_eval[-1] < b:
+                t_eval = np.concatenate((t_eval, [b]))
+            span = b - a
+            d = min(1e-12 * max(1.0, abs(a), abs(b)), 0.25 * span)
+            lo_hi[0], lo_hi[1] = a + d, b - d
+            sol = None
+            for method in dict.fromkeys((self.method, "Radau")):
+                calls[0] = 0
+                calls[1] = int(20000 + 1e6 * span)
+                try:
+                    sol = solve_ivp(fun, (a, b), y, method=method, jac=jac, t_eval=t_eval,
+                                    rtol=self.rtol, atol=self.atol,
+                                    max_step=min(1e-3, dtmin, span),
+                                    first_step=min(1e-6, dtmin, span))
+                except _Stalled:
+                    sol = None
+                    msg = f"no result within {calls[1]} right-hand side calls"
+                    continue
+                if sol.status == 0 and sol.y.shape[1] == t_eval.shape[0]:
+                    break
+                msg = sol.message
+                sol = None
+            if sol is None:
+                raise ModelError(f"reference solver failed between t = {a:.9g} s and "
+                                 f"{b:.9g} s: {msg}")
+            m = kb - k
+            Y[:, k:kb] = sol.y[:, :m]
+            y = sol.y[:, -1].copy()
+            k = kb
+        of = np.array([km.tendon(lmt[j], Y[0, j]) for j in range(n)])
         return of, Y[0].copy(), Y[1].copy(), Y[:, -1].copy()
+
+
+SWITCH_MERGE = 1e-9     # s: input switches closer than this are one restart
+
+
+def _switch_times(strategy, time, u, freq, uthr, f05):
+    """Times strictly inside the run where the piecewise linear inputs cross a
+    switch of the right-hand side (see ``Model._reference``), sorted; switches
+    closer than SWITCH_MERGE to each other or to the ends are merged."""
+    if strategy == "intramuscular-fes":
+        levels = [(u, 0.0, True)] + [(freq / f, 0.1, True) for f in np.unique(f05)]
+    else:
+        levels = [(u, float(x), False) for x in np.unique(uthr) if x < 1.0]
+    out = []
+    dt = np.diff(time)
+    for x, level, strict in levels:
+        on = x > level if strict else x >= level
+        k = np.flatnonzero(on[1:] != on[:-1])
+        if k.shape[0] == 0:
+            continue
+        x0 = x[k]
+        x1 = x[k + 1]
+        w = np.clip((level - x0) / (x1 - x0), 0.0, 1.0)
+        out.append(time[k] + w * dt[k])
+    if not out:
+        return np.zeros(0)
+    c = np.sort(np.concatenate(out))
+    keep = []
+    last = time[0]
+    for t in c:
+        if t - last >= SWITCH_MERGE and time[-1] - t >= SWITCH_MERGE:
+            keep.append(t)
+            last = t
+    return np.array(keep)
