@@ -380,8 +380,9 @@ SETTINGS = {
     "force-velocity": ("activation", "frequency", "smooth_length", "activation_exponent"),
 }
 
-#: length units of :class:`ProtocolSettings`: None means the optimal length
-LENGTH_UNITS = {None: "optimal (fascicle at L0)", "Lpath": "fraction of Lpath", "cm": "cm"}
+#: length units of :class:`ProtocolSettings` (short labels): None means the
+#: optimal length (the fascicle at L0), "Lpath" a fraction of Lpath
+LENGTH_UNITS = {None: "optimal", "Lpath": "x Lpath", "cm": "cm"}
 
 #: limits of the settings (inclusive), with their units
 SETTING_LIMITS = {"activation": (0.0, 1.0, ""), "frequency": (0.0, 1000.0, "pps"),

@@ -188,3 +188,9 @@ def test_a_fast_preview_shows_no_notice(qtbot):
     w.preview.request(immediate=True)
     assert w.wait_for_idle()
     assert not w.preview.waiting.isVisible() and not w.preview._notice_timer.isActive()
+
+
+def test_the_settings_fit_a_1024_pixel_window(qtbot):
+    w = make_window(qtbot, compute=recording_compute([]))
+    assert w.preview.minimumSizeHint().width() <= 1000
+    assert w.minimumSizeHint().width() <= 1024

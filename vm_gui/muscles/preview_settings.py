@@ -33,6 +33,7 @@ def _spin(name, lo, hi, step, decimals, suffix, tip, special=None):
     s.setSuffix(suffix)
     s.setToolTip(tip)
     s.setKeyboardTracking(False)        # one recomputation per finished entry, not per digit
+    s.setMaximumWidth(92)
     return s
 
 
@@ -53,8 +54,8 @@ class PreviewSettingsBar(QWidget):
         self.length_unit.setObjectName("preview_length_unit")
         for key, label in protocols.LENGTH_UNITS.items():
             self.length_unit.addItem(label, key or "")
-        self.length_unit.setToolTip("Musculotendon length of the isometric protocols: the optimal length "
-                                    "(the fascicle at L0), a fraction of the muscle's Lpath, or centimetres")
+        self.length_unit.setToolTip("Musculotendon length of the isometric protocols: optimal (the fascicle "
+                                    "at L0), x Lpath (a fraction of the muscle's Lpath), or centimetres")
         self.length = _spin("preview_length", 0.01, 1000.0, 0.01, 3, "",
                             "Musculotendon length of the isometric protocols")
         _f0, fhi, fu = protocols.SETTING_LIMITS["frequency"]
@@ -85,14 +86,15 @@ class PreviewSettingsBar(QWidget):
                                    ("length", "Length:", [self.length_unit, self.length]),
                                    ("frequency", "FES rate:", [self.frequency]),
                                    ("duration", "Duration:", [self.duration]),
-                                   ("smooth_length", "Smooth length:", [self.smooth_length]),
-                                   ("activation_exponent", "Activation exponent:", [self.activation_exponent])):
+                                   ("smooth_length", "Smoothing:", [self.smooth_length]),
+                                   ("activation_exponent", "Exponent:", [self.activation_exponent])):
             lab = QLabel(text)
+            lab.setToolTip(widgets[-1].toolTip())
             self.labels[key] = lab
             lay.addWidget(lab)
             for w in widgets:
                 lay.addWidget(w)
-            lay.addSpacing(8)
+            lay.addSpacing(4)
         lay.addStretch(1)
         self.load()
         for s in (self.activation, self.length, self.frequency, self.duration, self.smooth_length,
@@ -159,7 +161,7 @@ class PreviewSettingsBar(QWidget):
         try:
             self.length.setEnabled(unit is not None)
             self.length.setVisible(unit is not None)     # the optimal length needs no number
-            self.length.setSuffix(" Lpath" if unit == "Lpath" else " cm" if unit == "cm" else "")
+            self.length.setSuffix(" cm" if unit == "cm" else "")
             if unit is not None:
                 self.length.setValue(self._lengths[unit])
         finally:
