@@ -416,14 +416,17 @@ def rescaled_fl_omega(omega: float, beta: float, rho: float, sl_old: float, sl_n
     """
     if not (omega > 0 and beta > 0 and rho > 0) or sl_old == sl_new:
         return omega  # no FL curve to rescale (omega stays 0 when it was 0)
-    t = (-math.log(0.9)) ** (1.0 / rho)
-    L1 = (1 - omega * t) ** (1.0 / beta) if 1 - omega * t > 0 else 0.0
-    L2 = (1 + omega * t) ** (1.0 / beta)
-    dw_dL1 = -beta * L2 ** (beta - 1) / t
-    dw_dL2 = beta * L1 ** (beta - 1) / t if L1 > 0 else 0.0
-    dL1 = _len_a(sl_new) / sl_new - _len_a(sl_old) / sl_old
-    dL2 = _len_d(sl_new) / sl_new - _len_d(sl_old) / sl_old
-    return omega + 0.5 * (dw_dL1 * dL1 + dw_dL2 * dL2)
+    try:
+        t = (-math.log(0.9)) ** (1.0 / rho)
+        L1 = (1 - omega * t) ** (1.0 / beta) if 1 - omega * t > 0 else 0.0
+        L2 = (1 + omega * t) ** (1.0 / beta)
+        dw_dL1 = -beta * L2 ** (beta - 1) / t
+        dw_dL2 = beta * L1 ** (beta - 1) / t if L1 > 0 else 0.0
+        dL1 = _len_a(sl_new) / sl_new - _len_a(sl_old) / sl_old
+        dL2 = _len_d(sl_new) / sl_new - _len_d(sl_old) / sl_old
+        return omega + 0.5 * (dw_dL1 * dL1 + dw_dL2 * dL2)
+    except (ZeroDivisionError, OverflowError):
+        return math.nan     # an FL curve too extreme to rescale (e.g. FL_rho 0.002): the caller refuses
 
 
 # ---------------------------------------------------------------------------

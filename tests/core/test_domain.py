@@ -1,7 +1,6 @@
 """The model's domain (SPEC 1.4, 1.5): the plausible ranges hold every
 shipped value with a factor of 10 to spare, and every model that builds gives
 finite, non-negative forces (parameters drawn from the whole of each range)."""
-import math
 from types import SimpleNamespace
 
 import numpy as np
