@@ -22,7 +22,8 @@ import vm_core, vm_core.cli, vm_core.commands, vm_core.io, vm_core.shipped
 assert not any(m.startswith(("PySide6", "pyqtgraph")) for m in sys.modules)
 import pytest
 files = [str(p) for p in sys.argv[1:]]
-sys.exit(pytest.main(["-q", "-p", "no:cacheprovider", *files]))
+# pytest-qt is not loaded here, so its ini options (qt_log_ignore ...) are unknown: not an error
+sys.exit(pytest.main(["-q", "-p", "no:cacheprovider", "-W", "ignore::pytest.PytestConfigWarning", *files]))
 '''
     files = [HERE / f for f in ("test_fibertypes.py", "test_muscles.py", "test_io.py", "test_cli_core.py")]
     # no plugin autoload: pytest-qt would import Qt itself
