@@ -279,3 +279,13 @@ def test_huge_geometric_increase_is_a_validation_error_and_a_load_note(corpus, c
     with pytest.raises(ValidationError, match="fractional increase"):
         mdb.apply_method([0], ["F"], "geometric", 1e300)       # 3 units: (1 + g)^2 overflows
     assert mdb[0].alloc["F"].method == "default"
+
+
+@pytest.mark.parametrize("name", ["m.mat", "m.csv", "m"])
+def test_export_api_refuses_other_extensions(tmp_path, name):
+    import vm_core
+    from vm_core.model import ModelError
+    mdb = vm_core.load(shipped.path(shipped.SAMPLE_MUSCLES))
+    with pytest.raises(ModelError, match=r"\.json model file or a \.fmu"):
+        vm_core.export_models(mdb, ["Brachialis"], tmp_path / name)
+    assert not (tmp_path / name).exists()

@@ -61,7 +61,11 @@ def export_models(mdb, names, path, recruitment=None, outputs=None) -> list[str]
         names = [names]
     if not names:
         raise ModelError("no muscle named to export")
-    if str(path).lower().endswith(".fmu"):
+    ext = os.path.splitext(str(path))[1].lower()
+    if ext not in EXPORT_EXTENSIONS:       # SPEC 8: a .json model file or a .fmu, nothing else
+        raise ModelError(f"{path}: export writes a .json model file or a .fmu FMU, "
+                         f"not {ext or 'a file without extension'!r}")
+    if ext == ".fmu":
         from .fmu import export_fmu
         res = export_fmu(mdb, names, path, recruitment=recruitment, outputs=outputs)
         return [f"{names[0]}: {w}" for w in res.warnings] + ([res.message] if res.message else [])
