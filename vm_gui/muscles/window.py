@@ -192,8 +192,8 @@ class MusclesWindow(FileActions, EditActions, DocumentWindow):
                                          "Every unit of a fiber type gets P / N")
         m.addSeparator()
         self.act_params = self._action(m, "&Fiber-Type Database Parameters…", self.show_fiber_type_params, None,
-                                       "Specific tension and tendon properties live in the fiber-type "
-                                       "database: show them, open it in vm-fibertypes")
+                                       "Every parameter of the fiber-type database: the specific tension "
+                                       "and the tendon are changed here, the rest in vm-fibertypes")
         from .params import add_menu_entries
         add_menu_entries(self, m)
         return m
