@@ -298,6 +298,8 @@ class PasteFiberType(Command):
         if self.from_sl is not None:
             ft.rescale_fl_for_sarcomere(self.from_sl, self.db.general.sarcomere_length)
         if self.index is None:
+            from .limits import MAX_FIBER_TYPES, check_room
+            check_room("fiber-type database", "fiber types", len(self.db.fiber_types), 1, MAX_FIBER_TYPES)
             ft.name = self.db.unique_name(ft.name)
             self.db.fiber_types.append(ft)
         else:
@@ -483,6 +485,23 @@ class RescaleUnits(Command):
 
     def _do(self):
         self.db.rescale_units(self.i, self.ft)
+
+
+class ApplySaveChoice(Command):
+    """The user's answer to a save check (:meth:`MuscleDatabase.apply_save_choice`),
+    undoable: a rescale is restored by undo."""
+
+    def __init__(self, mdb: MuscleDatabase, issue, choice: str):
+        super().__init__(mdb)
+        self.issue, self.choice = issue, choice
+        who = _m_name(mdb, issue.muscle) if issue.muscle is not None else "the database"
+        what = f"units of {issue.fiber_type}" if issue.kind == "units" else "fiber-type fractions"
+        self.label = f"Rescale {what} of {who}" if choice == "rescale" else f"{choice}: {issue.message}"
+        #: False when the save must stop (the core's verdict)
+        self.go_on = True
+
+    def _do(self):
+        self.go_on = self.db.apply_save_choice(self.issue, self.choice)
 
 
 #: Every command class, for the property tests and the documentation.

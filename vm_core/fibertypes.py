@@ -367,6 +367,39 @@ class FiberType:
         check_fiber_type(self.label, self.to_dict())
 
 
+@dataclass(frozen=True)
+class EditPlan:
+    """What an entry of V0.5, f0.5 or the sarcomere length would do (SPEC 1.3):
+    *value* is what would be stored (V0.5 entries are negated), *changed*
+    whether that differs from the stored value (an unchanged entry is no
+    edit), *ask* whether the rescaling question must be asked first."""
+
+    value: float
+    changed: bool
+    ask: bool
+
+
+def plan_edit(ft: "FiberType", attr: str, value) -> EditPlan:
+    """The plan of an entry of ``v05`` or ``f05`` of *ft* (ValidationError when refused)."""
+    if attr == "v05":
+        x = check_entry(ft, "v05", value)
+        new = -abs(x)                       # a shortening velocity: stored negative
+        if new == 0:
+            raise ValidationError(ft.label, "V0.5", value, "must not be 0 (a shortening velocity, L0/s)")
+        return EditPlan(new, new != ft.v05, new != ft.v05 and ft.v05 != 0)
+    if attr == "f05":
+        new = check_entry(ft, "f05", value)
+        return EditPlan(new, new != ft.f05, new != ft.f05 and ft.f05 != 0)
+    raise KeyError(f"no rescaling rule for {attr!r}")
+
+
+def plan_sarcomere_length(db: "FiberTypeDatabase", value) -> EditPlan:
+    """The plan of a new optimal sarcomere length of *db* (asks whether to rescale FL and PE2)."""
+    new = check_general_entry("sarcomere_length", value)
+    old = db.general.sarcomere_length
+    return EditPlan(new, new != old, new != old)
+
+
 def check_entry(ft: FiberType, attr: str, value) -> float:
     """Entry-tier check of one numeric fiber-type field; returns the float.
 
@@ -416,14 +449,17 @@ def rescaled_fl_omega(omega: float, beta: float, rho: float, sl_old: float, sl_n
     """
     if not (omega > 0 and beta > 0 and rho > 0) or sl_old == sl_new:
         return omega  # no FL curve to rescale (omega stays 0 when it was 0)
-    t = (-math.log(0.9)) ** (1.0 / rho)
-    L1 = (1 - omega * t) ** (1.0 / beta) if 1 - omega * t > 0 else 0.0
-    L2 = (1 + omega * t) ** (1.0 / beta)
-    dw_dL1 = -beta * L2 ** (beta - 1) / t
-    dw_dL2 = beta * L1 ** (beta - 1) / t if L1 > 0 else 0.0
-    dL1 = _len_a(sl_new) / sl_new - _len_a(sl_old) / sl_old
-    dL2 = _len_d(sl_new) / sl_new - _len_d(sl_old) / sl_old
-    return omega + 0.5 * (dw_dL1 * dL1 + dw_dL2 * dL2)
+    try:
+        t = (-math.log(0.9)) ** (1.0 / rho)
+        L1 = (1 - omega * t) ** (1.0 / beta) if 1 - omega * t > 0 else 0.0
+        L2 = (1 + omega * t) ** (1.0 / beta)
+        dw_dL1 = -beta * L2 ** (beta - 1) / t
+        dw_dL2 = beta * L1 ** (beta - 1) / t if L1 > 0 else 0.0
+        dL1 = _len_a(sl_new) / sl_new - _len_a(sl_old) / sl_old
+        dL2 = _len_d(sl_new) / sl_new - _len_d(sl_old) / sl_old
+        return omega + 0.5 * (dw_dL1 * dL1 + dw_dL2 * dL2)
+    except (ZeroDivisionError, OverflowError):
+        return math.nan     # an FL curve too extreme to rescale (e.g. FL_rho 0.002): the caller refuses
 
 
 # ---------------------------------------------------------------------------
@@ -586,6 +622,8 @@ class FiberTypeDatabase(NamedCollection):
     def add_copy(self, source: str | int | None = None, name: str | None = None) -> FiberType:
         """Append a copy of fiber type *source* (default: the first, or a new
         default type when the database is empty) under a new unique name."""
+        from .limits import MAX_FIBER_TYPES, check_room
+        check_room("fiber-type database", "fiber types", len(self.fiber_types), 1, MAX_FIBER_TYPES)
         if self.fiber_types:
             src = self[source] if source is not None else self.fiber_types[0]
             ft = src.copy()

@@ -466,6 +466,8 @@ class MuscleDatabase(NamedCollection):
             a.method, a.g, a.units = method, gg, units
 
     def add_muscle(self, muscle: Muscle | None = None, index: int | None = None) -> int:
+        from .limits import MAX_MUSCLES, check_room
+        check_room("muscle database", "muscles", len(self.muscles), 1, MAX_MUSCLES)
         m = muscle.copy() if muscle is not None else Muscle()
         if index is None:
             index = len(self.muscles)
@@ -559,6 +561,13 @@ class MuscleDatabase(NamedCollection):
             self._fill(a, ft)
             return
         a.units = [u * a.fraction / s for u in a.units]
+
+    def fiber_types_to_apportion(self, indices, selected=None) -> list[str]:
+        """The fiber types an Apportion of muscles *indices* applies to: the
+        *selected* ones, else every fiber type any of them uses (rank order)."""
+        if selected:
+            return [ft for ft in self.columns() if ft in selected]
+        return [ft for ft in self.columns() if any(self.muscles[i].allocation(ft).used for i in indices)]
 
     def apply_save_choice(self, issue: SaveIssue, choice: str) -> bool:
         """Carry out *choice* for *issue*; returns False when the save must stop."""

@@ -40,6 +40,8 @@ def atomic_path(path):
         mode = stat.S_IMODE(os.stat(path).st_mode)
     except FileNotFoundError:
         mode = 0o666 & ~_umask()
+    except OSError as e:
+        raise type(e)(e.errno, f"cannot write {path}: {e.strerror}") from e
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix + ".tmp", dir=folder)
     except OSError as e:

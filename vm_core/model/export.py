@@ -61,7 +61,11 @@ def export_models(mdb, names, path, recruitment=None, outputs=None) -> list[str]
         names = [names]
     if not names:
         raise ModelError("no muscle named to export")
-    if str(path).lower().endswith(".fmu"):
+    ext = os.path.splitext(str(path))[1].lower()
+    if ext not in EXPORT_EXTENSIONS:       # SPEC 8: a .json model file or a .fmu, nothing else
+        raise ModelError(f"{path}: export writes a .json model file or a .fmu FMU, "
+                         f"not {ext or 'a file without extension'!r}")
+    if ext == ".fmu":
         return export_file(mdb, names, path, recruitment=recruitment, outputs=outputs)
     specs = [from_database(mdb, n, recruitment=recruitment, outputs=outputs) for n in names]
     _write(path, _document(specs, _source(mdb)))
