@@ -527,7 +527,8 @@ static PyTypeObject KSimType = {
 };
 
 /* batch_run(sims, t, LG, UG, FG, OUT, OUTL, OUTV, threads): every sim at
- * t[0]; 2-D row-major (M, n) arrays; the GIL released */
+ * t[0]; inputs of n values (one row shared by all) or M * n (row-major, one
+ * row per model); outputs M * n; the GIL released */
 static PyObject *batch_run(PyObject *mod, PyObject *const *a, Py_ssize_t na)
 {
     static const char *names[] = {"time", "length", "activation", "frequency",
@@ -535,6 +536,7 @@ static PyObject *batch_run(PyObject *mod, PyObject *const *a, Py_ssize_t na)
     PyObject *seq = NULL, *res = NULL;
     Py_buffer b[7];
     Py_ssize_t M, n = -1, k;
+    size_t stride[3];
     vm_sim **sims = NULL;
     int got = 0, threads, rc;
     (void)mod;
@@ -556,7 +558,10 @@ static PyObject *batch_run(PyObject *mod, PyObject *const *a, Py_ssize_t na)
             goto done;
         }
         sims[k] = ((KSim *)o)->s;
-        for (Py_ssize_t q = 0; q < k; q++)
+    }
+    for (k = 0; k < M; k++) {      /* a sim twice would race with itself */
+        Py_ssize_t q;
+        for (q = 0; q < k; q++)
             if (sims[q] == sims[k]) {
                 PyErr_Format(PyExc_ValueError, "sims: item %zd repeats item %zd", k, q);
                 goto done;
@@ -566,17 +571,28 @@ static PyObject *batch_run(PyObject *mod, PyObject *const *a, Py_ssize_t na)
     got = 1;
     n = b[0].len / 8;
     for (k = 1; k < 7; k++) {
-        if (get_f64(a[1 + k], names[k], M * n, k >= 4, &b[k])) goto done;
+        if (get_f64(a[1 + k], names[k], k >= 4 ? M * n : -1, k >= 4, &b[k])) goto done;
         got++;
+        if (k < 4) {
+            Py_ssize_t len = b[k].len / 8;
+            if (len == n) stride[k - 1] = 0;
+            else if (len == M * n) stride[k - 1] = (size_t)n;
+            else {
+                PyErr_Format(PyExc_ValueError, "%s: expected %zd or %zd values, got %zd",
+                             names[k], n, M * n, len);
+                goto done;
+            }
+        }
     }
     if (n < 1 || n > INT32_MAX || M > INT32_MAX) {
         PyErr_SetString(PyExc_ValueError, "time: between 1 and 2**31 - 1 rows are needed");
         goto done;
     }
     Py_BEGIN_ALLOW_THREADS
-    rc = vm_batch_run((int)M, sims, (int)n, (double *)b[0].buf, (double *)b[1].buf,
-                      (double *)b[2].buf, (double *)b[3].buf, (double *)b[4].buf,
-                      (double *)b[5].buf, (double *)b[6].buf, threads);
+    rc = vm_batch_run_strided((int)M, sims, (int)n, (double *)b[0].buf, (double *)b[1].buf,
+                              stride[0], (double *)b[2].buf, stride[1], (double *)b[3].buf,
+                              stride[2], (double *)b[4].buf, (double *)b[5].buf,
+                              (double *)b[6].buf, threads);
     Py_END_ALLOW_THREADS
     (void)rc;
     Py_INCREF(Py_None);

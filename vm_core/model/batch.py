@@ -45,12 +45,11 @@ def simulate_batch(models, time, length, activation, frequency=None, hmax=None,
     n = time.shape[0]
 
     def rows(x, name, default=None):
+        """A row shared by every model (1-D, kept 1-D: no copy per model) or one per model."""
         if x is None:
             x = default
         a = np.asarray(x, dtype=float)
-        if a.ndim == 1:
-            a = np.broadcast_to(a, (M, a.shape[0]))
-        if a.shape != (M, n):
+        if a.shape != (n,) and a.shape != (M, n):
             raise ModelError(f"{name} must have shape ({n},) or ({M}, {n}), got {a.shape}")
         return a
     needs_f = any(m.needs_frequency for m in models)
@@ -59,8 +58,12 @@ def simulate_batch(models, time, length, activation, frequency=None, hmax=None,
     LG = rows(length, "length")
     UG = rows(activation, "activation")
     FG = rows(frequency, "frequency", np.zeros(n))
-    for k in range(M):
-        _check_inputs(time, LG[k], UG[k], FG[k], False)
+
+    def row(a, k):
+        return a if a.ndim == 1 else a[k]
+    shared = LG.ndim == 1 and UG.ndim == 1 and FG.ndim == 1
+    for k in range(1 if shared else M):     # the input rules once per distinct row
+        _check_inputs(time, row(LG, k), row(UG, k), row(FG, k), False)
     time = np.ascontiguousarray(time)
     LG = np.ascontiguousarray(LG * 100.0)
     UG = np.ascontiguousarray(np.clip(UG, 0.0, 1.0))
@@ -76,7 +79,7 @@ def simulate_batch(models, time, length, activation, frequency=None, hmax=None,
     except ValueError as e:
         raise ModelError(f"hmax: {e}") from None
     for k, (m, s) in enumerate(zip(models, sims)):
-        s.reset(LG[k, 0], UG[k, 0], FG[k, 0], m.initial == "equilibrium")
+        s.reset(row(LG, k)[0], row(UG, k)[0], row(FG, k)[0], m.initial == "equilibrium")
     OUT = np.empty((M, n))
     OUTL = np.empty((M, n))
     OUTV = np.empty((M, n))

@@ -200,6 +200,12 @@ double *vm_sim_last(vm_sim *s);
 int vm_batch_run(int M, vm_sim *const *sims, int n, const double *t,
                  const double *LG, const double *UG, const double *FG,
                  double *OUT, double *OUTL, double *OUTV, int threads);
+/* The same with a row stride per input (in doubles: n for one row per model,
+ * 0 for one row shared by all models). */
+int vm_batch_run_strided(int M, vm_sim *const *sims, int n, const double *t,
+                         const double *LG, size_t sL, const double *UG, size_t sU,
+                         const double *FG, size_t sF, double *OUT, double *OUTL,
+                         double *OUTV, int threads);
 
 #ifdef __cplusplus
 }

@@ -99,6 +99,7 @@ typedef struct {
     int M, n;
     vm_sim *const *sims;
     const double *t, *LG, *UG, *FG;
+    size_t sL, sU, sF;
     double *OUT, *OUTL, *OUTV;
     int next;
 #if !defined(_WIN32)
@@ -128,7 +129,8 @@ static int batch_take(batch_job *b)
 static void batch_one(batch_job *b, int k)
 {
     size_t o = (size_t)k * (size_t)b->n;
-    vm_sim_run(b->sims[k], b->n, b->t, b->LG + o, b->UG + o, b->FG + o,
+    vm_sim_run(b->sims[k], b->n, b->t, b->LG + (size_t)k * b->sL, b->UG + (size_t)k * b->sU,
+               b->FG + (size_t)k * b->sF,
                b->OUT ? b->OUT + o : NULL, b->OUTL ? b->OUTL + o : NULL,
                b->OUTV ? b->OUTV + o : NULL);
 }
@@ -149,11 +151,21 @@ int vm_batch_run(int M, vm_sim *const *sims, int n, const double *t, const doubl
                  const double *UG, const double *FG, double *OUT, double *OUTL, double *OUTV,
                  int threads)
 {
+    return vm_batch_run_strided(M, sims, n, t, LG, (size_t)n, UG, (size_t)n, FG, (size_t)n,
+                                OUT, OUTL, OUTV, threads);
+}
+
+int vm_batch_run_strided(int M, vm_sim *const *sims, int n, const double *t,
+                         const double *LG, size_t sL, const double *UG, size_t sU,
+                         const double *FG, size_t sF, double *OUT, double *OUTL,
+                         double *OUTV, int threads)
+{
     batch_job b;
     int k, started = 0, rc = VM_OK;
     if (M <= 0 || n < 1) return VM_OK;
     if (threads > M) threads = M;
     b.M = M; b.n = n; b.sims = sims; b.t = t; b.LG = LG; b.UG = UG; b.FG = FG;
+    b.sL = sL; b.sU = sU; b.sF = sF;
     b.OUT = OUT; b.OUTL = OUTL; b.OUTV = OUTV; b.next = 0;
     if (threads <= 1) {
         for (k = 0; k < M; k++) batch_one(&b, k);
