@@ -17,7 +17,8 @@
  * Pointers passed in are only read during the call (vm_model_new copies
  * the arrays); output buffers are caller-allocated.
  *
- * Compiles warning-free with gcc -std=c99 -Wall -Wextra and with MSVC.
+ * Compiles warning-free with gcc -std=c99 -Wall -Wextra -Wpedantic; kept to
+ * what MSVC accepts (Windows threads under _WIN32; not compiled with MSVC here).
  */
 #ifndef VM_KERNEL_H
 #define VM_KERNEL_H
