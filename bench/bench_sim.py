@@ -53,19 +53,32 @@ def first_result(venv):
         inp = Path(d) / "in.csv"
         inp.write_text("time,length,activation\n" + rows + "\n")
         walls = []
+        cpus = []
         for _ in range(3):
+            r0 = _child_cpu()
             t0 = time.perf_counter()
             out = subprocess.run([str(exe), "simulate", str(db), "--muscle", "AppE", "--input",
                                   str(inp), "--output", str(Path(d) / "out.csv"),
                                   "--recruitment", "natural-discrete"],
                                  capture_output=True, text=True)
             walls.append(time.perf_counter() - t0)
+            cpus.append(_child_cpu() - r0)
             if out.returncode != 0:
                 print("first result: failed:", out.stderr.strip()[-300:])
                 return
     print(f"first result in a fresh install ({venv}): `virtual-muscle simulate`, 2 s of "
           f"the Appendix E muscle, Natural Discrete: {walls[0]:.2f} s wall, process start "
-          f"included (then {walls[1]:.2f}, {walls[2]:.2f} s)")
+          f"included (then {walls[1]:.2f}, {walls[2]:.2f} s; CPU of the process "
+          + ", ".join(f"{c:.2f}" for c in cpus) + " s)")
+
+
+def _child_cpu():
+    try:
+        import resource
+    except ImportError:      # Windows
+        return 0.0
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
 
 
 def main():
@@ -117,8 +130,9 @@ def main():
     ms = [nc] * 1000
     simulate_batch(ms[:2], t, lmt, u)
     tb = best(lambda: simulate_batch(ms, t, lmt, u), 3)
-    print(f"batch: 1000 natural-continuous muscles x 2 s: {tb:.2f} s "
-          f"({os.cpu_count()} cores)")
+    cb = best_cpu(lambda: simulate_batch(ms, t, lmt, u), 3)
+    print(f"batch: 1000 natural-continuous muscles x 2 s: {tb:.2f} s wall, {cb:.2f} s CPU "
+          f"over all threads ({os.cpu_count()} cores)")
     nd = build_model(mdb, "AppE", recruitment="natural-discrete")
     ms = [nd] * 40
     t1 = best(lambda: simulate_batch(ms, t, lmt, u, threads=1), 3)
