@@ -590,12 +590,15 @@ static void lv_stage(const vm_model *m, double h, double gam, double L0s, double
 
 /* (L, V) over h by nlv SDIRK2 substeps from (*L, *V), *a the acceleration at
  * the start (the first stage's predictor; updated to the end's). Returns the
- * error estimate (F0): tendon stiffness x the embedded L error h |V2 - V1|. */
+ * error estimate (F0): tendon stiffness (at least kmin) x the embedded L error
+ * h |V2 - V1|. */
 static double lv_sdirk(const vm_model *m, double h, int nlv, double *Lp, double *Vp,
                        double *ap, double lmt0, double lmt1, double Lref, const double *A,
                        const double *dA, const double *C, const double *dC, int fes)
 {
     const double g = VM_GAMMA, hh = h / nlv, hg = hh * g;
+    const double ktaut = VM_LV_KREL * m->G[VM_G_CT] * m->G[VM_G_L0] / m->G[VM_G_L0T];
+    const double kmin = ktaut > VM_LV_KMIN ? ktaut : VM_LV_KMIN;
     double Ln = *Lp, Vn = *Vp, an = *ap, est = 0.0;
     int sub;
     for (sub = 0; sub < nlv; sub++) {
@@ -612,7 +615,7 @@ static double lv_sdirk(const vm_model *m, double h, int nlv, double *Lp, double 
                  Lref, A, dA, C, dC, fes, &L2, &V2, &a2, &d2);
         k = fabs(d1);
         if (fabs(d2) > k) k = fabs(d2);
-        if (VM_LV_KMIN > k) k = VM_LV_KMIN;
+        if (kmin > k) k = kmin;
         e = k * hh * fabs(V2 - V1);
         if (e > est) est = e;
         Ln = L2;

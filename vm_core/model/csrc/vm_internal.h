@@ -38,6 +38,9 @@
 #define VM_FES_DFENV 0.25    /* FES: internal steps short enough that f / f0.5 changes by
                                 at most this in each (Af follows f unfiltered) */
 #define VM_LV_KMIN 20.0      /* F0/L0: stiffness floor of the estimate (a slack tendon) */
+#define VM_LV_KREL 0.2       /* ... and at least this times the taut tendon's stiffness
+                                cT L0 / L0T: a slack tendon's L error becomes force when
+                                it is caught up (short tendons, passive stretch) */
 #define VM_KINK_TOL 0.05     /* L0/s: an input-velocity change larger than this ... */
 #define VM_REFINE_T 0.02     /* s: ... is followed by this long ... */
 #define VM_REFINE_F 8.0      /* ... at an internal step hmax / this (mass-tendon ringing) */
