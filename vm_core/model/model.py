@@ -322,8 +322,10 @@ class Model:
         more than about twice the rise one (short fascicles: Tf1 L^2 against
         Tf3 / L) Newton diverges at every step size and BDF ends with
         "Required step size is less than spacing between numbers". A piece
-        the method cannot finish within its effort cap is redone with Radau."""
+        the method cannot finish within its effort cap is redone with LSODA,
+        then Radau (``REFERENCE_CHAIN``), all with the analytic Jacobian."""
         from scipy.integrate import solve_ivp
+        from scipy.sparse import csc_matrix
         km = self._km
         n = time.shape[0]
         ny = y0.shape[0]
@@ -349,7 +351,9 @@ class Model:
             dy = np.empty(ny)
             J = np.empty((ny, ny))
             km.rhs(t, np.ascontiguousarray(y, dtype=float), time, lmt, u, freq, dy, J)
-            return J
+            # many units: sparse (each unit's rows touch its own states, L, V and
+            # its type's Y), so that the solver's LU costs O(units), not O(units^3)
+            return csc_matrix(J) if ny >= SPARSE_JAC_MIN else J
         dtmin = float(np.min(np.diff(time)))
         cuts = _switch_times(self.spec.strategy, time, u, freq, self.UTHR, self.TP[:, K.T_F05])
         edges = np.concatenate(([time[0]], cuts, [time[-1]]))
@@ -367,9 +371,9 @@ class Model:
             d = min(1e-12 * max(1.0, abs(a), abs(b)), 0.25 * span)
             lo_hi[0], lo_hi[1] = a + d, b - d
             sol = None
-            for method in dict.fromkeys((self.method, "Radau")):
+            for method, rate in REFERENCE_CHAIN(self.method):
                 calls[0] = 0
-                calls[1] = int(20000 + 1e6 * span)
+                calls[1] = int(20000 + rate * span)
                 try:
                     sol = solve_ivp(fun, (a, b), y, method=method, jac=jac, t_eval=t_eval,
                                     rtol=self.rtol, atol=self.atol,
@@ -395,6 +399,17 @@ class Model:
 
 
 SWITCH_MERGE = 1e-9     # s: input switches closer than this are one restart
+SPARSE_JAC_MIN = 64     # state size from which the reference mode's Jacobian is sparse
+
+
+def REFERENCE_CHAIN(method):
+    """The solvers tried on one piece, each with its effort cap (right-hand side
+    calls per simulated second, plus 20000): the chosen method, then LSODA (its
+    BDF finishes in 1/30 of the calls where scipy's BDF crawls through a stiff,
+    barely damped mass-tendon mode: L0 0.5 cm, L0T 1 % of L0), then Radau."""
+    rates = {"LSODA": 1e6, "Radau": 3e6}
+    first = (method, 3e5)
+    return [first] + [(m, r) for m, r in rates.items() if m != method]
 
 
 def _switch_times(strategy, time, u, freq, uthr, f05):

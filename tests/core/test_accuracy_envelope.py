@@ -1,0 +1,249 @@
+"""Fast mode against reference mode over SPEC 1.5's accuracy envelope.
+
+Random muscles (either shipped fiber-type database, 1 to 3 fiber types,
+1..N units per type, L0 0.5-50 cm, L0T 0.01-5 L0, mass 0.1-2000 g, Ur, Lmax)
+and random inputs (musculotendon length held, ramped at up to 4 L0/s, or a
+sine up to 10 Hz switched on abruptly, always between L0T + 0.6 L0 and
+Lpath; activation holds, ramps and steps, or none at all; FES frequencies
+0-100 pps), sampled at 1 ms or 0.5 ms. Every example must give
+max |fast - reference| <= 1e-3 F0, and the reference mode must succeed.
+
+Two profiles: the default one (derandomized, 20 examples per strategy, up
+to 10 units per type, traces of 0.3-0.5 s) and a long one,
+``VM_LONG_ACCURACY=1`` (200 examples per strategy, up to 50 units per type,
+random: each run draws new examples; a failure prints its case).
+Shrinking is off: every try costs a reference run.
+"""
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, Phase, given, note, settings, strategies as st
+
+import vm_core
+from vm_core import shipped
+from vm_core.model import build_model
+from vm_core.muscles import Muscle, MuscleDatabase, passive_force, tendon_length_at_force
+
+STRATS = ("natural-discrete-bc", "natural-discrete", "natural-continuous", "intramuscular-fes")
+TOL = 1e-3          # F0: SPEC 1.5
+V_MAX = 4.0         # L0/s: SPEC 1.5's length speed limit
+
+_LONG = bool(os.environ.get("VM_LONG_ACCURACY"))
+N_EXAMPLES = 200 if _LONG else 20
+MAX_UNITS = 50 if _LONG else 10
+
+_FTDB = {}
+
+
+def fiber_type_db(name):
+    if name not in _FTDB:
+        _FTDB[name] = vm_core.load(shipped.path(name))
+    return _FTDB[name]
+
+
+@dataclass
+class Case:
+    """One muscle and one input trace (everything a failure report needs)."""
+    db: str
+    types: dict                  # fiber type -> (PCSA fraction, units)
+    mass: float                  # g
+    L0: float                    # cm
+    tendon_ratio: float          # L0T / L0
+    lmax: float                  # L0 (Lpath follows)
+    Ur: float
+    dt: float                    # s, sample interval
+    duration: float              # s
+    length: dict = field(default_factory=dict)       # kind and parameters (cm, s)
+    activation: list = field(default_factory=list)   # [(t start, ramp s, target)], u(0) first
+    frequency: list = field(default_factory=list)    # [(t start, ramp s, target pps)]
+
+    @property
+    def L0T(self):
+        return self.tendon_ratio * self.L0
+
+    @property
+    def Lpath(self):
+        g = fiber_type_db(self.db).general
+        return self.lmax * self.L0 + self.L0T * tendon_length_at_force(passive_force(1.0, 1.0, g), g)
+
+    @property
+    def lmt_min(self):
+        """The envelope's shortest musculotendon length (cm)."""
+        return self.L0T + 0.6 * self.L0
+
+
+def build(case: Case, strategy: str):
+    mdb = MuscleDatabase(fiber_type_db(case.db), [Muscle("M", case.mass, case.L0, case.L0T,
+                                                         case.Lpath, case.Ur)])
+    mdb.recruitment = strategy
+    for ft, (p, nu) in case.types.items():
+        mdb.set_fraction_units(0, ft, p, nu)
+    return build_model(mdb, "M", recruitment=strategy)
+
+
+def _piecewise(t, start, events):
+    """A held value changed by (t start, ramp duration, target) events; a
+    ramp of 0 is a step (over one sample)."""
+    v = np.full_like(t, start)
+    cur = start
+    for ts, ramp, target in sorted(events):
+        if ramp <= 0.0:
+            w = (t >= ts).astype(float)
+        else:
+            w = np.clip((t - ts) / ramp, 0.0, 1.0)
+        v = v + w * (target - cur)
+        cur = target
+    return v
+
+
+def inputs(case: Case):
+    """time (s), musculotendon length (m), activation, frequency (pps)."""
+    n = int(round(case.duration / case.dt)) + 1
+    t = np.arange(n) * case.dt
+    lp = case.length
+    lo, hi = case.lmt_min, case.Lpath
+    if lp["kind"] == "sine":
+        ph = np.clip(t - lp["t_on"], 0.0, None)
+        lmt = lp["center"] + lp["amplitude"] * np.sin(2 * math.pi * lp["hz"] * ph)
+    elif lp["kind"] == "ramp":
+        w = np.clip((t - lp["t_on"]) * lp["speed"] / abs(lp["end"] - lp["start"]), 0.0, 1.0)
+        lmt = lp["start"] + w * (lp["end"] - lp["start"])
+    else:
+        lmt = np.full(n, lp["center"])
+    lmt = np.clip(lmt, lo, hi)
+    act = case.activation
+    u = _piecewise(t, act[0], act[1:]) if act else np.zeros(n)
+    fr = case.frequency
+    f = _piecewise(t, fr[0], fr[1:]) if fr else np.zeros(n)
+    return t, lmt / 100.0, np.clip(u, 0.0, 1.0), f
+
+
+def max_error(case: Case, strategy: str):
+    """max |fast - reference| (F0) and the time where it occurs."""
+    m = build(case, strategy)
+    t, lmt, u, f = inputs(case)
+    fr = f if strategy == "intramuscular-fes" else None
+    rf = m.simulate(t, lmt, u, fr, mode="fast")
+    rr = m.simulate(t, lmt, u, fr, mode="reference")
+    err = np.abs(rf.force_f0 - rr.force_f0)
+    assert np.all(np.isfinite(rf.force_f0)) and np.all(rf.force_f0 >= 0.0)
+    k = int(np.argmax(err))
+    return float(err[k]), float(t[k])
+
+
+def _log_uniform(lo, hi):
+    """lo..hi evenly in log (hypothesis's simplest value, 0, maps to lo)."""
+    return st.floats(0.0, 1.0).map(lambda x: min(hi, lo * (hi / lo) ** x))
+
+
+@st.composite
+def cases(draw, strategy, max_units=MAX_UNITS):
+    db = draw(st.sampled_from([shipped.HUMAN, shipped.FELINE]))
+    names = [ft.name for ft in fiber_type_db(db).fiber_types]
+    chosen = draw(st.lists(st.sampled_from(names), min_size=1, max_size=len(names), unique=True))
+    weights = [draw(st.floats(0.05, 1.0)) for _ in chosen]
+    total = sum(weights)
+    types = {ft: (w / total, draw(st.integers(1, max_units))) for ft, w in zip(chosen, weights)}
+    L0 = draw(_log_uniform(0.5, 50.0))
+    case = Case(db=db, types=types, mass=draw(_log_uniform(0.1, 2000.0)), L0=L0,
+                tendon_ratio=draw(_log_uniform(0.01, 5.0)), lmax=draw(st.floats(1.1, 1.8)),
+                Ur=draw(st.floats(0.05, 0.95)), dt=draw(st.sampled_from([1e-3, 5e-4])),
+                duration=draw(st.floats(0.3, 0.5)))
+    lo, hi = case.lmt_min, case.Lpath
+    span = hi - lo
+    vmax = V_MAX * L0       # cm/s
+    kind = draw(st.sampled_from(["hold", "sine", "ramp"]))
+    if kind == "sine":
+        hz = draw(st.floats(0.5, 10.0))
+        amp_max = min(vmax / (2 * math.pi * hz), 0.5 * span)
+        amp = draw(st.floats(0.05, 1.0)) * amp_max
+        center = lo + amp + draw(st.floats(0.0, 1.0)) * (span - 2 * amp)
+        case.length = dict(kind=kind, center=center, amplitude=amp, hz=hz,
+                           t_on=draw(st.floats(0.0, 0.5 * case.duration)))
+    elif kind == "ramp":
+        a, b = lo + draw(st.floats(0.0, 1.0)) * span, lo + draw(st.floats(0.0, 1.0)) * span
+        if abs(b - a) < 1e-3 * span:
+            b = lo if a > lo + 0.5 * span else hi
+        case.length = dict(kind=kind, start=a, end=b, speed=draw(st.floats(0.05, 1.0)) * vmax,
+                           t_on=draw(st.floats(0.0, 0.5 * case.duration)))
+    else:
+        case.length = dict(kind=kind, center=lo + draw(st.floats(0.0, 1.0)) * span)
+    akind = draw(st.sampled_from(["passive", "hold", "changes"]))
+    event = st.tuples(st.floats(0.0, 0.8 * case.duration),
+                      st.one_of(st.just(0.0), st.floats(0.001, 0.3)), st.floats(0.0, 1.0))
+    if akind == "hold":
+        case.activation = [draw(st.floats(0.0, 1.0))]
+    elif akind == "changes":
+        case.activation = [draw(st.sampled_from([0.0, 0.0, 0.5, 1.0]))] + draw(
+            st.lists(event, min_size=1, max_size=3))
+    if strategy == "intramuscular-fes":
+        fevent = st.tuples(st.floats(0.0, 0.8 * case.duration),
+                           st.one_of(st.just(0.0), st.floats(0.001, 0.3)), st.floats(0.0, 100.0))
+        case.frequency = [draw(st.floats(0.0, 100.0))] + draw(st.lists(fevent, max_size=2))
+    return case
+
+
+_SETTINGS = settings(
+    max_examples=N_EXAMPLES, deadline=None, database=None, derandomize=not _LONG,
+    phases=[Phase.explicit, Phase.reuse, Phase.generate],   # no shrinking: each try runs
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])  # the reference
+
+
+@pytest.mark.parametrize("strategy", STRATS)
+@_SETTINGS
+@given(data=st.data())
+def test_fast_mode_within_1e3_F0_of_reference(strategy, data):
+    case = data.draw(cases(strategy))
+    note(repr(case))
+    err, at = max_error(case, strategy)
+    note(f"max |fast - reference| = {err:.3g} F0 at t = {at:.4g} s")
+    assert err <= TOL, f"{strategy}: {err:.3g} F0 at t = {at:.4g} s for {case!r}"
+
+
+# ---- cases found by this search, kept as plain regressions -------------------
+def _short_fascicle(strategy):
+    """L0 1.1 cm, fascicle near 0.7 L0, units recruited by a ramp: the reference
+    mode's BDF failed here ("Required step size is less than spacing between
+    numbers") before it was restarted at every recruitment threshold."""
+    c = Case(db=shipped.HUMAN, types={"SS": (0.6, 5), "F": (0.4, 5)}, mass=1.0, L0=1.1,
+             tendon_ratio=0.5, lmax=1.4, Ur=0.8, dt=1e-3, duration=0.3)
+    c.length = dict(kind="hold", center=c.L0T + 0.7 * c.L0)
+    c.activation = [0.0, (0.05, 0.1, 1.0)]
+    return c
+
+
+@pytest.mark.parametrize("strategy", STRATS[:3])
+def test_reference_mode_succeeds_at_short_fascicle_lengths(strategy):
+    err, at = max_error(_short_fascicle(strategy), strategy)
+    assert err <= TOL, f"{err:.3g} F0 at t = {at:.4g} s"
+
+
+def test_fes_frequency_step_within_1e3_F0():
+    """66 pps to 0 within one 0.5 ms sample while the muscle is stretched: Af
+    follows the frequency unfiltered, so the force collapses within the
+    sample (the fast mode was 4.3e-2 F0 off before its steps followed the
+    frequency's change)."""
+    c = Case(db=shipped.HUMAN, types={"S": (0.665, 10), "F": (0.335, 6)}, mass=0.705, L0=1.0,
+             tendon_ratio=1.0, lmax=1.549, Ur=0.523, dt=5e-4, duration=0.3)
+    c.length = dict(kind="ramp", start=c.lmt_min, end=c.lmt_min + 0.57, speed=1.69, t_on=0.115)
+    c.activation = [1.0]
+    c.frequency = [66.4, (0.1583, 0.0, 0.0)]
+    err, at = max_error(c, "intramuscular-fes")
+    assert err <= TOL, f"{err:.3g} F0 at t = {at:.4g} s"
+
+
+def test_reference_mode_succeeds_on_a_tiny_stiff_muscle():
+    """L0 0.5 cm, L0T 1 % of L0, active and stretched: scipy's BDF needs about
+    570000 right-hand side calls for 0.32 s here; past its effort cap the piece
+    is redone with LSODA (about 20000)."""
+    c = Case(db=shipped.FELINE, types={"S": (1.0, 2)}, mass=17.96, L0=0.5, tendon_ratio=0.01,
+             lmax=1.254, Ur=0.9, dt=1e-3, duration=0.32)
+    c.length = dict(kind="ramp", start=0.4795, end=0.6306, speed=0.756, t_on=0.0)
+    c.activation = [0.457]
+    err, at = max_error(c, "natural-discrete")
+    assert err <= TOL, f"{err:.3g} F0 at t = {at:.4g} s"
