@@ -404,11 +404,11 @@ SPARSE_JAC_MIN = 64     # state size from which the reference mode's Jacobian is
 
 def REFERENCE_CHAIN(method):
     """The solvers tried on one piece, each with its effort cap (right-hand side
-    calls per simulated second, plus 20000): the chosen method, then LSODA (its
+    calls per simulated second, plus 20000): the chosen method (1e5), then LSODA (its
     BDF finishes in 1/30 of the calls where scipy's BDF crawls through a stiff,
     barely damped mass-tendon mode: L0 0.5 cm, L0T 1 % of L0), then Radau."""
     rates = {"LSODA": 1e6, "Radau": 3e6}
-    first = (method, 3e5)
+    first = (method, 1e5)
     return [first] + [(m, r) for m, r in rates.items() if m != method]
 
 
