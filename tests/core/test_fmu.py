@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 import shlex
+import shutil
 import subprocess
 import sys
 import textwrap
@@ -79,6 +80,7 @@ def fmus(fmu_dir):
         list(pool.map(lambda ms: _fmu(*ms), _SESSION_FMUS))
     yield _fmu
     _fmu.cache_clear()
+    _trace_run.cache_clear()
 
 
 def _signals(a, t_end=None, fes=False):
@@ -270,6 +272,27 @@ def test_source_fmu_and_the_printed_compiler_command(tmp_path, monkeypatch, caps
     assert np.array_equal(built["force"], ref["force"])
 
 
+@needs_cc
+@pytest.mark.skipif(shutil.which("cmake") is None, reason="FMPy builds source FMUs with cmake")
+def test_fmpy_builds_the_source_fmu_from_its_listed_sources(tmp_path, fmus):
+    """FMPy's own builder compiles exactly the SourceFiles of modelDescription.xml."""
+    from fmpy.build import build_platform_binary
+    ref_path, model = fmus("Brachialis", "natural-discrete")
+    out = tmp_path / "src.fmu"
+    F.export_fmu(sample_db(), "Brachialis", out, recruitment="natural-discrete",
+                 outputs=list(OUTPUTS), compiler=None)
+    folder = (tmp_path / "src").resolve()
+    with zipfile.ZipFile(out) as z:
+        z.extractall(folder)
+    (tmp_path / "cmake-build").mkdir()
+    build_platform_binary(folder, build_dir=tmp_path / "cmake-build")
+    assert (folder / "binaries" / "linux64" / "Brachialis.so").is_file()
+    sig = _signals(trace("Brachialis.natural-discrete.sine-length.csv"), t_end=0.6)
+    built = _simulate(str(folder), sig, 1e-3)
+    ref = _simulate(ref_path, sig, 1e-3)
+    assert np.max(np.abs(built["force"] - ref["force"])) <= 1e-9 * model.f0
+
+
 # ---------------------------------------------------------------------------------
 # no Python of ours: FMPy in a subprocess in which vm_core cannot be imported
 # ---------------------------------------------------------------------------------
@@ -420,8 +443,9 @@ def test_communication_steps_of_0p1_1_and_5_ms_agree(fname, fmus):
     """Step-size independence. A master that gives the input derivatives
     (canInterpolateInputs) at 1 and 5 ms against FMPy's 0.1 ms run; FMPy's
     own loop (no derivatives: SPEC 8's extrapolation) at 1 ms too. (At 5 ms
-    the extrapolation sees each kink of the activation one step late: 1.6e-3
-    F0 on the 0.1 s ramp down of Song App E, an input effect, not the FMU's.)"""
+    the extrapolation sees each kink of the activation one step late: up to
+    2e-3 F0 on the 0.1 s ramp down of these traces, an input effect, not
+    the FMU's.)"""
     mus, strat, _ = fname[:-4].split(".")
     path, model = _fmu(TRACE_MUSCLES[mus], strat)
     a = trace(fname)
@@ -536,6 +560,7 @@ def test_bad_inputs_give_fmi2error_with_a_logged_message(fmus, tmp_path):
             (lambda: s.f.doStep(1e-3, -1e-3), "communication step -0.001"),
             (lambda: s.f.doStep(1e-3, 0.0), "communication step 0"),
             (lambda: s.f.doStep(1e-3, 10.5), "over the limit of 10 s"),
+            (lambda: s.f.doStep(1e-3, 1e-13), "below the floor of 1e-12 s"),
             (lambda: s.f.doStep(0.5, 1e-3), "not the FMU's time"),
         ]
         for call, text in cases:
@@ -575,6 +600,16 @@ def test_cli_refuses_several_muscles_for_an_fmu(tmp_path, capsys):
     err = capsys.readouterr().err
     assert code == 1 and "an FMU holds one muscle" in err and "Traceback" not in err
     assert not (tmp_path / "two.fmu").exists()
+
+
+def test_simulate_points_an_fmu_to_fmi_tools(tmp_path, capsys):
+    path = tmp_path / "b.fmu"
+    F.export_fmu(sample_db(), "Brachialis", path, compiler=None)
+    (tmp_path / "in.csv").write_text("time,length,activation\n0,0.145,0\n0.001,0.145,0\n")
+    code = cli_main(["simulate", str(path), "--muscle", "Brachialis", "--input", str(tmp_path / "in.csv"),
+                     "--output", str(tmp_path / "out.csv")])
+    err = capsys.readouterr().err
+    assert code == 1 and "an FMU runs in FMI tools" in err and not (tmp_path / "out.csv").exists()
 
 
 def test_rebuild_regenerates_the_fmu_from_the_current_database(tmp_path):
