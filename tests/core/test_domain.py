@@ -155,9 +155,6 @@ def _runs_finite(spec, t, L, u, f):
 NO_SHRINK = [Phase.explicit, Phase.reuse, Phase.generate]
 
 
-@pytest.mark.xfail(strict=True, reason="kernel (issue 9): some in-range models give non-finite values on "
-                   "envelope-like inputs (e.g. L0 78 cm, L0T 350 cm, Lpath 410 cm, a slow sine near 4.03 m); "
-                   "remove this mark when the kernel keeps them finite")
 @seed(11)
 @settings(max_examples=400, deadline=None, phases=NO_SHRINK, suppress_health_check=list(HealthCheck))
 @given(data=st.data())
