@@ -17,7 +17,8 @@
  * Pointers passed in are only read during the call (vm_model_new copies
  * the arrays); output buffers are caller-allocated.
  *
- * Compiles warning-free with gcc -std=c99 -Wall -Wextra and with MSVC.
+ * Compiles warning-free with gcc -std=c99 -Wall -Wextra -Wpedantic; kept to
+ * what MSVC accepts (Windows threads under _WIN32; not compiled with MSVC here).
  */
 #ifndef VM_KERNEL_H
 #define VM_KERNEL_H
@@ -200,6 +201,12 @@ double *vm_sim_last(vm_sim *s);
 int vm_batch_run(int M, vm_sim *const *sims, int n, const double *t,
                  const double *LG, const double *UG, const double *FG,
                  double *OUT, double *OUTL, double *OUTV, int threads);
+/* The same with a row stride per input (in doubles: n for one row per model,
+ * 0 for one row shared by all models). */
+int vm_batch_run_strided(int M, vm_sim *const *sims, int n, const double *t,
+                         const double *LG, size_t sL, const double *UG, size_t sU,
+                         const double *FG, size_t sF, double *OUT, double *OUTL,
+                         double *OUTV, int threads);
 
 #ifdef __cplusplus
 }
