@@ -3,6 +3,9 @@ shipped value with a factor of 10 to spare, and every model that builds gives
 finite, non-negative forces (parameters drawn from the whole of each range)."""
 from types import SimpleNamespace
 
+import json
+from pathlib import Path
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, Phase, assume, given, seed, settings, strategies as st
@@ -50,7 +53,6 @@ def test_each_range_holds_the_shipped_values_with_a_factor_of_10(name):
 
 
 def test_readme_prints_the_table():
-    from pathlib import Path
     readme = (Path(__file__).resolve().parents[2] / "README.md").read_text(encoding="utf-8")
     assert range_table_markdown() in readme
 
@@ -155,11 +157,23 @@ def _runs_finite(spec, t, L, u, f):
 NO_SHRINK = [Phase.explicit, Phase.reuse, Phase.generate]
 
 
-@pytest.mark.xfail(strict=True, reason="kernel (issue 9): some in-range models give non-finite values on "
-                   "envelope-like inputs (e.g. L0 78 cm, L0T 350 cm, Lpath 410 cm, a slow sine near 4.03 m); "
-                   "remove this mark when the kernel keeps them finite")
+KERNEL_CASES = Path(__file__).resolve().parent / "data" / "kernel_domain_cases.json"
+
+
+@pytest.mark.parametrize("case", json.loads(KERNEL_CASES.read_text(encoding="utf-8")), ids=lambda c: c["label"])
+@pytest.mark.xfail(strict=True, reason="kernel (issue 9): these in-range models (found by the draws below) give "
+                   "non-finite values in the fast mode; remove this mark when the kernel keeps them finite")
+def test_models_found_by_the_draws_stay_finite(case):
+    spec = ModelSpec.from_dict(case["model"])          # valid: every value in its range
+    _runs_finite(spec, *(np.array(case[k]) for k in ("time", "length", "activation", "frequency")))
+
+
+# The draws search the whole domain; they find cases like the ones above in some runs but not
+# reliably in all (non-strict xfail: an XPASS is reported, not failed). Run with --runxfail to
+# see what a run finds.
+@pytest.mark.xfail(strict=False, reason="kernel (issue 9): see test_models_found_by_the_draws_stay_finite")
 @seed(11)
-@settings(max_examples=400, deadline=None, phases=NO_SHRINK, suppress_health_check=list(HealthCheck))
+@settings(max_examples=400, deadline=None, phases=NO_SHRINK, database=None, suppress_health_check=list(HealthCheck))
 @given(data=st.data())
 def test_every_model_that_builds_is_finite_on_the_accuracy_envelope_inputs(data):
     spec = data.draw(model_specs())
@@ -170,11 +184,9 @@ def test_every_model_that_builds_is_finite_on_the_accuracy_envelope_inputs(data)
     _runs_finite(spec, *data.draw(envelope_inputs(spec)))
 
 
-@pytest.mark.xfail(strict=True, reason="kernel (issue 9): with abrupt length jumps the fascicle length goes "
-                   "negative or non-finite for some in-range parameters (e.g. L0 0.5 cm, LrT 2, a 2 mm jump "
-                   "in 1e-4 s); remove this mark when the kernel keeps every SPEC 1.5 input finite")
+@pytest.mark.xfail(strict=False, reason="kernel (issue 9): see test_models_found_by_the_draws_stay_finite")
 @seed(12)
-@settings(max_examples=60, deadline=None, phases=NO_SHRINK, suppress_health_check=list(HealthCheck))
+@settings(max_examples=60, deadline=None, phases=NO_SHRINK, database=None, suppress_health_check=list(HealthCheck))
 @given(data=st.data())
 def test_every_model_that_builds_gives_finite_non_negative_forces(data):
     """Any SPEC 1.5 input (lengths near zero and at Lpath, jumps, steps up to 10 s)."""
