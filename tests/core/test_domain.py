@@ -167,9 +167,6 @@ def test_every_model_that_builds_is_finite_on_the_accuracy_envelope_inputs(data)
     _runs_finite(spec, *data.draw(envelope_inputs(spec)))
 
 
-@pytest.mark.xfail(strict=True, reason="kernel (issue 9): with abrupt length jumps the fascicle length goes "
-                   "negative or non-finite for some in-range parameters (e.g. L0 0.5 cm, LrT 2, a 2 mm jump "
-                   "in 1e-4 s); remove this mark when the kernel keeps every SPEC 1.5 input finite")
 @seed(12)
 @settings(max_examples=60, deadline=None, phases=NO_SHRINK, suppress_health_check=list(HealthCheck))
 @given(data=st.data())

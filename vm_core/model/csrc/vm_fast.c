@@ -618,7 +618,10 @@ static double lv_sdirk(const vm_model *m, double h, int nlv, double *Lp, double 
         if (fabs(d2) > k) k = fabs(d2);
         if (kmin > k) k = kmin;
         e = k * hh * fabs(V2 - V1);
-        if (e > est) est = e;
+        if (!(e >= 0.0) || !isfinite(L2) || !isfinite(V2))
+            est = HUGE_VAL;    /* Newton diverged (a NaN estimate): substeps */
+        else if (e > est)
+            est = e;
         Ln = L2;
         Vn = V2;
         an = a2;
@@ -671,6 +674,14 @@ static double fast_step(const vm_model *m, double h, double lmt0, double lmt1, d
             Ln = y[0]; Vn = y[1]; a = plan[2];
             est = lv_sdirk(m, h, nlv, &Ln, &Vn, &a, lmt0, lmt1, Lref, A, dA, C, dC, fes);
         }
+    }
+    if (!(isfinite(Ln) && isfinite(Vn) && isfinite(a))) {
+        /* Newton diverged even on the finest substeps (inputs far outside
+         * SPEC 1.5's envelope): (L, V) held over this step, so that the
+         * results stay finite */
+        Ln = y[0];
+        Vn = y[1];
+        a = 0.0;
     }
     y[0] = Ln;
     y[1] = Vn;
