@@ -26,14 +26,16 @@ import numpy as np
 from benchutil import ROOT, best  # noqa: E402  (puts the repository on sys.path)
 
 
-def best_cpu(fn, repeat=7):
-    """The shortest of *repeat* CPU times (this process) of fn(), in s: on a
-    machine shared with other jobs, steadier than wall time."""
+def best_cpu(fn, repeat=7, clock=time.thread_time):
+    """The shortest of *repeat* CPU times of fn(), in s: on a machine shared
+    with other jobs, steadier than wall time. thread_time (this thread) for
+    single-threaded runs: the process's clock would also count numpy's BLAS
+    threads spinning after earlier work; process_time for the batch."""
     ts = []
     for _ in range(repeat):
-        t0 = time.process_time()
+        t0 = clock()
         fn()
-        ts.append(time.process_time() - t0)
+        ts.append(clock() - t0)
     return min(ts)
 
 from tests.core.model_fixtures import appendix_e_db  # noqa: E402
@@ -130,7 +132,7 @@ def main():
     ms = [nc] * 1000
     simulate_batch(ms[:2], t, lmt, u)
     tb = best(lambda: simulate_batch(ms, t, lmt, u), 3)
-    cb = best_cpu(lambda: simulate_batch(ms, t, lmt, u), 3)
+    cb = best_cpu(lambda: simulate_batch(ms, t, lmt, u), 3, time.process_time)
     print(f"batch: 1000 natural-continuous muscles x 2 s: {tb:.2f} s wall, {cb:.2f} s CPU "
           f"over all threads ({os.cpu_count()} cores)")
     nd = build_model(mdb, "AppE", recruitment="natural-discrete")
