@@ -184,7 +184,6 @@ def test_every_model_that_builds_is_finite_on_the_accuracy_envelope_inputs(data)
     _runs_finite(spec, *data.draw(envelope_inputs(spec)))
 
 
-@pytest.mark.xfail(strict=False, reason="kernel (issue 9): see test_models_found_by_the_draws_stay_finite")
 @seed(12)
 @settings(max_examples=60, deadline=None, phases=NO_SHRINK, database=None, suppress_health_check=list(HealthCheck))
 @given(data=st.data())
