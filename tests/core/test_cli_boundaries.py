@@ -6,6 +6,7 @@ import json
 import math
 import os
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,8 +14,8 @@ import pytest
 from vm_core import shipped
 from vm_core.cli import main
 
-SAMPLE = json.loads(open(shipped.path(shipped.SAMPLE_MUSCLES), encoding="utf-8").read())
-HUMAN = json.loads(open(shipped.path(shipped.HUMAN), encoding="utf-8").read())
+SAMPLE = json.loads(Path(shipped.path(shipped.SAMPLE_MUSCLES)).read_text(encoding="utf-8"))
+HUMAN = json.loads(Path(shipped.path(shipped.HUMAN)).read_text(encoding="utf-8"))
 
 
 def _muscles(tmp, mutate=None, name="m.json", ft="human_fiber_types.json"):
@@ -278,3 +279,13 @@ def test_huge_geometric_increase_is_a_validation_error_and_a_load_note(corpus, c
     with pytest.raises(ValidationError, match="fractional increase"):
         mdb.apply_method([0], ["F"], "geometric", 1e300)       # 3 units: (1 + g)^2 overflows
     assert mdb[0].alloc["F"].method == "default"
+
+
+@pytest.mark.parametrize("name", ["m.mat", "m.csv", "m"])
+def test_export_api_refuses_other_extensions(tmp_path, name):
+    import vm_core
+    from vm_core.model import ModelError
+    mdb = vm_core.load(shipped.path(shipped.SAMPLE_MUSCLES))
+    with pytest.raises(ModelError, match=r"\.json model file or a \.fmu"):
+        vm_core.export_models(mdb, ["Brachialis"], tmp_path / name)
+    assert not (tmp_path / name).exists()
