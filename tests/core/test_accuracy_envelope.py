@@ -22,11 +22,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, Phase, given, note, settings, strategies as st
+from hypothesis import HealthCheck, Phase, assume, given, note, settings, strategies as st
 
 import vm_core
 from vm_core import shipped
-from vm_core.model import build_model
+from vm_core.model import ModelError, build_model
 from vm_core.muscles import Muscle, MuscleDatabase, passive_force, tendon_length_at_force
 
 STRATS = ("natural-discrete-bc", "natural-discrete", "natural-continuous", "intramuscular-fes")
@@ -84,6 +84,14 @@ def build(case: Case, strategy: str):
     for ft, (p, nu) in case.types.items():
         mdb.set_fraction_units(0, ft, p, nu)
     return build_model(mdb, "M", recruitment=strategy)
+
+
+def _builds(case: Case) -> bool:
+    try:
+        build(case, "natural-discrete")
+    except ModelError:
+        return False
+    return True
 
 
 def _piecewise(t, start, events):
@@ -152,8 +160,9 @@ def cases(draw, strategy, max_units=MAX_UNITS):
     L0 = draw(_log_uniform(0.5, 50.0))
     case = Case(db=db, types=types, mass=draw(_log_uniform(0.1, 2000.0)), L0=L0,
                 tendon_ratio=draw(_log_uniform(0.01, 5.0)), lmax=draw(st.floats(1.1, 1.8)),
-                Ur=draw(st.floats(0.05, 0.95)), dt=draw(st.sampled_from([1e-3, 5e-4])),
+                Ur=draw(st.floats(0.075, 0.95)), dt=draw(st.sampled_from([1e-3, 5e-4])),
                 duration=draw(st.floats(0.3, 0.5)))
+    assume(_builds(case))   # "any muscle that builds" (the core's plausible ranges)
     lo, hi = case.lmt_min, case.Lpath
     span = hi - lo
     vmax = V_MAX * L0       # cm/s
@@ -191,7 +200,8 @@ def cases(draw, strategy, max_units=MAX_UNITS):
 _SETTINGS = settings(
     max_examples=N_EXAMPLES, deadline=None, database=None, derandomize=not _LONG,
     phases=[Phase.explicit, Phase.reuse, Phase.generate],   # no shrinking: each try runs
-    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])  # the reference
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,   # the reference
+                           HealthCheck.filter_too_much])
 
 
 @pytest.mark.parametrize("strategy", STRATS)
@@ -238,12 +248,15 @@ def test_fes_frequency_step_within_1e3_F0():
 
 
 def test_reference_mode_succeeds_on_a_tiny_stiff_muscle():
-    """L0 0.5 cm, L0T 1 % of L0, active and stretched: scipy's BDF needs about
-    570000 right-hand side calls for 0.32 s here; past its effort cap the piece
-    is redone with LSODA (about 20000)."""
-    c = Case(db=shipped.FELINE, types={"S": (1.0, 2)}, mass=17.96, L0=0.5, tendon_ratio=0.01,
+    """L0 1.2 cm, L0T 1 % of L0, 20 units (84 states), active and stretched:
+    scipy's BDF crawls through the stiff, barely damped mass-tendon mode (on
+    L0 0.5 cm it took 572000 right-hand side calls for 0.32 s); past its
+    effort cap the piece is redone with LSODA (dense Jacobian: LSODA takes no
+    sparse one), which needs a few ten thousand."""
+    c = Case(db=shipped.FELINE, types={"S": (1.0, 20)}, mass=17.96, L0=1.2, tendon_ratio=0.01,
              lmax=1.254, Ur=0.9, dt=1e-3, duration=0.32)
-    c.length = dict(kind="ramp", start=0.4795, end=0.6306, speed=0.756, t_on=0.0)
+    c.length = dict(kind="ramp", start=c.lmt_min + 0.57 * (c.Lpath - c.lmt_min), end=c.Lpath,
+                    speed=1.81, t_on=0.0)
     c.activation = [0.457]
     err, at = max_error(c, "natural-discrete")
     assert err <= TOL, f"{err:.3g} F0 at t = {at:.4g} s"

@@ -320,7 +320,7 @@ class Model:
         if n == 1:
             fse = km.tendon(lmt[0], y0[0])
             return np.array([fse]), np.array([y0[0]]), np.array([y0[1]]), y0
-        calls = [0, 0]      # right-hand side calls of this piece, its cap
+        calls = [0, 0, True]    # right-hand side calls of this piece, its cap, sparse J
 
         class _Stalled(Exception):
             pass
@@ -341,7 +341,8 @@ class Model:
             km.rhs(t, np.ascontiguousarray(y, dtype=float), time, lmt, u, freq, dy, J)
             # many units: sparse (each unit's rows touch its own states, L, V and
             # its type's Y), so that the solver's LU costs O(units), not O(units^3)
-            return csc_matrix(J) if ny >= SPARSE_JAC_MIN else J
+            # (LSODA takes dense matrices only)
+            return csc_matrix(J) if ny >= SPARSE_JAC_MIN and calls[2] else J
         dtmin = float(np.min(np.diff(time)))
         cuts = _switch_times(self.spec.strategy, time, u, freq, self.UTHR, self.TP[:, K.T_F05])
         edges = np.concatenate(([time[0]], cuts, [time[-1]]))
@@ -362,6 +363,7 @@ class Model:
             for method, rate in REFERENCE_CHAIN(self.method):
                 calls[0] = 0
                 calls[1] = int(20000 + rate * span)
+                calls[2] = method != "LSODA"
                 try:
                     sol = solve_ivp(fun, (a, b), y, method=method, jac=jac, t_eval=t_eval,
                                     rtol=self.rtol, atol=self.atol,
