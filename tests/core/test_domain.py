@@ -161,17 +161,13 @@ KERNEL_CASES = Path(__file__).resolve().parent / "data" / "kernel_domain_cases.j
 
 
 @pytest.mark.parametrize("case", json.loads(KERNEL_CASES.read_text(encoding="utf-8")), ids=lambda c: c["label"])
-@pytest.mark.xfail(strict=True, reason="kernel (issue 9): these in-range models (found by the draws below) give "
-                   "non-finite values in the fast mode; remove this mark when the kernel keeps them finite")
 def test_models_found_by_the_draws_stay_finite(case):
+    """Regression: a negative linearised activation weight times the huge PE2 force of a very short
+    fascicle made a large pulling force and the kernel's Newton diverged (vm_fast.c lv_force)."""
     spec = ModelSpec.from_dict(case["model"])          # valid: every value in its range
     _runs_finite(spec, *(np.array(case[k]) for k in ("time", "length", "activation", "frequency")))
 
 
-# The draws search the whole domain; they find cases like the ones above in some runs but not
-# reliably in all (non-strict xfail: an XPASS is reported, not failed). Run with --runxfail to
-# see what a run finds.
-@pytest.mark.xfail(strict=False, reason="kernel (issue 9): see test_models_found_by_the_draws_stay_finite")
 @seed(11)
 @settings(max_examples=400, deadline=None, phases=NO_SHRINK, database=None, suppress_health_check=list(HealthCheck))
 @given(data=st.data())
@@ -184,7 +180,6 @@ def test_every_model_that_builds_is_finite_on_the_accuracy_envelope_inputs(data)
     _runs_finite(spec, *data.draw(envelope_inputs(spec)))
 
 
-@pytest.mark.xfail(strict=False, reason="kernel (issue 9): see test_models_found_by_the_draws_stay_finite")
 @seed(12)
 @settings(max_examples=60, deadline=None, phases=NO_SHRINK, database=None, suppress_health_check=list(HealthCheck))
 @given(data=st.data())

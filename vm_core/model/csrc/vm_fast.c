@@ -522,6 +522,11 @@ VM_INLINE double lv_force(const vm_model *m, double L, double V, double Lref, do
             fl = A[ofl + 2 * i] + dfl * dl;
             fv = vm_fv(m->TP + i * VM_NTP, Lc, dLc, V, &fvL, &fvV);
             g = fl * fv;
+            /* a < 0 (the linear extrapolation of an Af near 0) times a
+             * compressive fp2 + g < 0 would pull: none. (At short lengths fp2
+             * can reach -1e300: a tiny negative a then gave a huge force and
+             * Newton diverged to non-finite values.) */
+            if (a < 0.0 && fp2 + g < 0.0) continue;
             f += a * (fp2 + g);
             gL_ += dA[i] * (fp2 + g) + a * (dfp2 + (dfl * fv + fl * fvL));
             gV_ += a * (fl * fvV);
