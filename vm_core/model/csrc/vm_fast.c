@@ -547,6 +547,9 @@ VM_INLINE double lv_force(const vm_model *m, double L, double V, double Lref, do
             gL_ += dA[i] * g + a * (dfl * fv + fl * fvL);
             gV_ += a * (fl * fvV);
         }
+        /* csum < 0 (linearised, all c_i near 0) times fp2 <= 0 would pull:
+         * none, as for a < 0 above */
+        if (csum < 0.0) { csum = 0.0; dcsum = 0.0; }
         b = fp1 + fp2 * csum;
         if (b > 0.0) {
             f += b;
