@@ -585,6 +585,8 @@ static void lv_stage(const vm_model *m, double h, double gam, double L0s, double
         double det = j11 * j22 - j12 * j21;
         double dL = (r1 * j22 - j12 * r2) / det;
         double dV = (j11 * r2 - j21 * r1) / det;
+        if (!(fabs(dL) <= 1e300 && fabs(dV) <= 1e300)) break;  /* an overflowed (NaN,
+                                 inf) update is never taken: the results stay finite */
         L -= dL;
         V -= dV;
         if (fabs(dL) < VM_NEWTON_TOL_L * (1.0 + fabs(L))
