@@ -522,6 +522,11 @@ VM_INLINE double lv_force(const vm_model *m, double L, double V, double Lref, do
             fl = A[ofl + 2 * i] + dfl * dl;
             fv = vm_fv(m->TP + i * VM_NTP, Lc, dLc, V, &fvL, &fvV);
             g = fl * fv;
+            /* a < 0 (the linear extrapolation of an Af near 0) times a
+             * compressive fp2 + g < 0 would pull: none. (At short lengths fp2
+             * can reach -1e300: a tiny negative a then gave a huge force and
+             * Newton diverged to non-finite values.) */
+            if (a < 0.0 && fp2 + g < 0.0) continue;
             f += a * (fp2 + g);
             gL_ += dA[i] * (fp2 + g) + a * (dfp2 + (dfl * fv + fl * fvL));
             gV_ += a * (fl * fvV);
@@ -542,6 +547,9 @@ VM_INLINE double lv_force(const vm_model *m, double L, double V, double Lref, do
             gL_ += dA[i] * g + a * (dfl * fv + fl * fvL);
             gV_ += a * (fl * fvV);
         }
+        /* csum < 0 (linearised, all c_i near 0) times fp2 <= 0 would pull:
+         * none, as for a < 0 above */
+        if (csum < 0.0) { csum = 0.0; dcsum = 0.0; }
         b = fp1 + fp2 * csum;
         if (b > 0.0) {
             f += b;
@@ -577,6 +585,8 @@ static void lv_stage(const vm_model *m, double h, double gam, double L0s, double
         double det = j11 * j22 - j12 * j21;
         double dL = (r1 * j22 - j12 * r2) / det;
         double dV = (j11 * r2 - j21 * r1) / det;
+        if (!(fabs(dL) <= 1e300 && fabs(dV) <= 1e300)) break;  /* an overflowed (NaN,
+                                 inf) update is never taken: the results stay finite */
         L -= dL;
         V -= dV;
         if (fabs(dL) < VM_NEWTON_TOL_L * (1.0 + fabs(L))
