@@ -255,7 +255,7 @@ static void units_pass(const vm_model *m, double tau1, double tau2, double L, do
     const int *ut = m->ut;
     double dLc, Lc, D = 1.0, dD = 0.0, dUe = 0.0, Ueff = 0.0;
     double Ya = 1.0, Yn = 1.0, dY = 0.0, dnf_t = 0.0, eS = 1.0, aS1 = 0.0, aS2 = 0.0;
-    double iTS = 0.0, eL = 0.0, fdel = 0.0, fenv_a = 0.0, fenv_n = 0.0;
+    double iTS = 0.0, eL = 0.0, fenv_a = 0.0, fenv_n = 0.0;
     double uon_n = ub > 0.0 ? 1.0 : 0.0, su1, su2;
     int hs = 0, hy = 0, icur = -1, same = tau1 == tau2, i, j;
     type_consts tc;
@@ -306,7 +306,6 @@ static void units_pass(const vm_model *m, double tau1, double tau2, double L, do
             aS2 = tp[VM_T_AS2];
             eL = 2.0 * tau / tp[VM_T_TL];
             tc.fmin = tp[VM_T_FMIN];
-            fdel = tp[VM_T_FMAX] - tp[VM_T_FMIN];
             if (fes) {
                 fenv_a = f_adv / tp[VM_T_F05];
                 if (fenv_a < 0.0) fenv_a = 0.0;
@@ -318,7 +317,7 @@ static void units_pass(const vm_model *m, double tau1, double tau2, double L, do
         feff = y[k + 1];
         S = y[k + 2];
         thr = uthr[j];
-        kk = thr < 1.0 ? fdel / (1.0 - thr) : 0.0;   /* the envelope's slope in U */
+        kk = m->ukk[j];   /* the envelope's slope in U */
         fi = fint;
         fe = feff;
         dk.T = 0.0; dk.x = 0.0; dk.a = 1.0;
@@ -440,7 +439,6 @@ static void units_pass(const vm_model *m, double tau1, double tau2, double L, do
             aS1 = tp[VM_T_AS1];
             aS2 = tp[VM_T_AS2];
             tc.fmin = tp[VM_T_FMIN];
-            fdel = tp[VM_T_FMAX] - tp[VM_T_FMIN];
             if (fes) {
                 fenv_n = f_new / tp[VM_T_F05];
                 if (fenv_n < 0.0) fenv_n = 0.0;
@@ -459,7 +457,7 @@ static void units_pass(const vm_model *m, double tau1, double tau2, double L, do
         if (fint - feff >= 0.0) {
             double fenv;
             if (fes) fenv = fenv_n;
-            else if (ub >= thr && thr < 1.0) fenv = tc.fmin + fdel / (1.0 - thr) * (ub - thr);
+            else if (ub >= thr && thr < 1.0) fenv = tc.fmin + m->ukk[j] * (ub - thr);
             else fenv = 0.0;
             Tf = tc.tfr + tc.tf2 * fenv;
         } else if (fes) {

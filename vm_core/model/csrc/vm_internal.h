@@ -55,6 +55,7 @@ struct vm_model {
     int *ut;         /* nu */
     double *up;      /* nu */
     double *uthr;    /* nu */
+    double *ukk;     /* nu: the envelope's slope in U, (fmax - fmin)/(1 - thr) (0: thr >= 1) */
 };
 
 struct vm_sim {

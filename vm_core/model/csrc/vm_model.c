@@ -55,7 +55,8 @@ vm_model *vm_model_new(int nt, int nu, const double *G, const double *TP,
     m->ut = (int *)malloc(sizeof(int) * (size_t)(nu > 0 ? nu : 1));
     m->up = (double *)malloc(sizeof(double) * (size_t)(nu > 0 ? nu : 1));
     m->uthr = (double *)malloc(sizeof(double) * (size_t)(nu > 0 ? nu : 1));
-    if (!m->TP || !m->ut || !m->up || !m->uthr) {
+    m->ukk = (double *)malloc(sizeof(double) * (size_t)(nu > 0 ? nu : 1));
+    if (!m->TP || !m->ut || !m->up || !m->uthr || !m->ukk) {
         vm_model_free(m);
         if (err) *err = VM_ERR_NOMEM;
         return NULL;
@@ -65,6 +66,12 @@ vm_model *vm_model_new(int nt, int nu, const double *G, const double *TP,
         m->ut[j] = (int)ut[j];
         m->up[j] = up[j];
         m->uthr[j] = uthr[j];
+        if (uthr[j] < 1.0) {
+            const double *tp = m->TP + (size_t)ut[j] * VM_NTP;
+            m->ukk[j] = (tp[VM_T_FMAX] - tp[VM_T_FMIN]) / (1.0 - uthr[j]);
+        } else {
+            m->ukk[j] = 0.0;
+        }
     }
     return m;
 }
@@ -76,6 +83,7 @@ void vm_model_free(vm_model *m)
     free(m->ut);
     free(m->up);
     free(m->uthr);
+    free(m->ukk);
     free(m);
 }
 
