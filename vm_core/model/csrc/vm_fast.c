@@ -352,12 +352,25 @@ static void units_pass(const vm_model *m, double tau1, double tau2, double L, do
             /* the rise time constant frozen over the interval, at its middle */
             triseT = (uk >= thr && thr < 1.0) ? tc.tfr + tc.tf2 * (tc.fmin + kk * (uk - thr))
                                               : tc.tfr;
-            if (tau1 > 0.0)
-                advance_piece(bc, &fi, &fe, Su, Ya, leff, ua, uk, su1, tau1, thr, kk, &tc,
+            if (thr >= 1.0 || ((ua >= thr) == (uk >= thr) && (uk >= thr) == (ub >= thr))) {
+                /* the common case, no threshold crossing: advance_piece's
+                 * cascades directly */
+                const int on = thr < 1.0 && uk >= thr;
+                const double trs = on ? triseT : tc.tfr;
+                if (tau1 > 0.0)
+                    cascade_m(&fi, &fe, on ? tc.fmin + kk * (ua - thr) : 0.0,
+                              on ? kk * su1 : 0.0, trs, tfall, tau1, &dk);
+                if (!same) dk.T = 0.0;
+                cascade_m(&fi, &fe, on ? tc.fmin + kk * (uk - thr) : 0.0,
+                          on ? kk * su2 : 0.0, trs, tfall, tau2, &dk);
+            } else {
+                if (tau1 > 0.0)
+                    advance_piece(bc, &fi, &fe, Su, Ya, leff, ua, uk, su1, tau1, thr, kk,
+                                  &tc, triseT, tfall, &dk, &om);
+                if (!same) dk.T = 0.0;
+                advance_piece(bc, &fi, &fe, Su, Ya, leff, uk, ub, su2, tau2, thr, kk, &tc,
                               triseT, tfall, &dk, &om);
-            if (!same) dk.T = 0.0;
-            advance_piece(bc, &fi, &fe, Su, Ya, leff, uk, ub, su2, tau2, thr, kk, &tc,
-                          triseT, tfall, &dk, &om);
+            }
         }
         y[k] = fi;
         y[k + 1] = fe;
