@@ -428,11 +428,20 @@ done:
     return res;
 }
 
+/* The four parts of a sim's state (y, plan, cache, last inputs): their
+ * lengths and where they live; get_state and set_state copy them. */
+static void state_parts(vm_sim *s, Py_ssize_t sz[4], double *part[4])
+{
+    const vm_model *m = vm_sim_model(s);
+    sz[0] = vm_state_size(m); sz[1] = VM_PLAN_SIZE; sz[2] = vm_cache_size(m); sz[3] = 3;
+    part[0] = vm_sim_y(s); part[1] = vm_sim_plan(s);
+    part[2] = vm_sim_cache(s); part[3] = vm_sim_last(s);
+}
+
 /* get_state(y, plan, cache, last): copies the state out */
 static PyObject *KSim_get_state(KSim *self, PyObject *const *a, Py_ssize_t na)
 {
     Py_buffer b[4];
-    const vm_model *m;
     Py_ssize_t sz[4];
     double *src[4];
     static const char *names[] = {"y", "plan", "cache", "last"};
@@ -440,10 +449,7 @@ static PyObject *KSim_get_state(KSim *self, PyObject *const *a, Py_ssize_t na)
     PyObject *res = NULL;
     if (!ks_ready(self)) return NULL;
     if (na != 4) { PyErr_SetString(PyExc_TypeError, "get_state(y, plan, cache, last)"); return NULL; }
-    m = vm_sim_model(self->s);
-    sz[0] = vm_state_size(m); sz[1] = VM_PLAN_SIZE; sz[2] = vm_cache_size(m); sz[3] = 3;
-    src[0] = vm_sim_y(self->s); src[1] = vm_sim_plan(self->s);
-    src[2] = vm_sim_cache(self->s); src[3] = vm_sim_last(self->s);
+    state_parts(self->s, sz, src);
     for (k = 0; k < 4; k++) {
         if (get_f64(a[k], names[k], sz[k], 1, &b[k])) goto done;
         got++;
@@ -461,7 +467,6 @@ done:
 static PyObject *KSim_set_state(KSim *self, PyObject *const *a, Py_ssize_t na)
 {
     Py_buffer b[4];
-    const vm_model *m;
     Py_ssize_t sz[4];
     double *dst[4];
     static const char *names[] = {"state y", "state plan", "state cache", "state last"};
@@ -469,10 +474,7 @@ static PyObject *KSim_set_state(KSim *self, PyObject *const *a, Py_ssize_t na)
     PyObject *res = NULL;
     if (!ks_ready(self)) return NULL;
     if (na != 4) { PyErr_SetString(PyExc_TypeError, "set_state(y, plan, cache, last)"); return NULL; }
-    m = vm_sim_model(self->s);
-    sz[0] = vm_state_size(m); sz[1] = VM_PLAN_SIZE; sz[2] = vm_cache_size(m); sz[3] = 3;
-    dst[0] = vm_sim_y(self->s); dst[1] = vm_sim_plan(self->s);
-    dst[2] = vm_sim_cache(self->s); dst[3] = vm_sim_last(self->s);
+    state_parts(self->s, sz, dst);
     for (k = 0; k < 4; k++) {
         if (get_f64(a[k], names[k], sz[k], 0, &b[k])) goto done;
         got++;
