@@ -35,33 +35,14 @@ VM_INLINE void cascade(double *fint, double *feff, double g0, double sl, double 
     cascade_a(fint, feff, g0, sl, T, tau, x, exp(-x));
 }
 
-/* cascade over tau with Tf = Trise while f_int >= f_eff, else Tfall; a change
- * of branch within tau located by linear interpolation of f_int - f_eff and
- * the rest of tau integrated on the other branch */
-VM_INLINE void cascade_sw(double *fint, double *feff, double g0, double sl, double Trise,
-                          double Tfall, double tau)
-{
-    double fi = *fint, fe = *feff, d0 = fi - fe, d1, ts, T, T2;
-    int rise = d0 >= 0.0;
-    T = rise ? Trise : Tfall;
-    if (T < VM_TF_MIN) T = VM_TF_MIN;
-    cascade(&fi, &fe, g0, sl, T, tau);
-    d1 = fi - fe;
-    if ((d1 >= 0.0) == rise) { *fint = fi; *feff = fe; return; }
-    ts = tau * d0 / (d0 - d1);
-    fi = *fint; fe = *feff;
-    cascade(&fi, &fe, g0, sl, T, ts);
-    T2 = rise ? Tfall : Trise;
-    if (T2 < VM_TF_MIN) T2 = VM_TF_MIN;
-    cascade(&fi, &fe, g0 + sl * ts, sl, T2, tau - ts);
-    *fint = fi; *feff = fe;
-}
-
 /* a decay reusable by the next piece of the same length: T, x = tau/T, exp(-x)
  * (T = 0: none) */
 typedef struct { double T, x, a; } decay;
 
-/* cascade_sw reusing a known decay; *dk updated (T = 0 after a branch change) */
+/* cascade over tau with Tf = Trise while f_int >= f_eff, else Tfall; a change
+ * of branch within tau located by linear interpolation of f_int - f_eff and
+ * the rest of tau integrated on the other branch. A known decay *dk of the
+ * same T is reused; *dk is updated (T = 0 after a branch change). */
 VM_INLINE void cascade_m(double *fint, double *feff, double g0, double sl, double Trise,
                          double Tfall, double tau, decay *dk)
 {
@@ -86,6 +67,14 @@ VM_INLINE void cascade_m(double *fint, double *feff, double g0, double sl, doubl
     cascade(&fi, &fe, g0 + sl * ts, sl, T2, tau - ts);
     *fint = fi; *feff = fe;
     dk->T = 0.0; dk->x = 0.0; dk->a = 1.0;
+}
+
+/* cascade_m with no decay to reuse */
+VM_INLINE void cascade_sw(double *fint, double *feff, double g0, double sl, double Trise,
+                          double Tfall, double tau)
+{
+    decay none = {0.0, 0.0, 1.0};
+    cascade_m(fint, feff, g0, sl, Trise, Tfall, tau, &none);
 }
 
 /* Af = 1 - exp(-x^nf) for x > 0 (SPEC 4): Af, 1 - Af, q = x^nf, log x.
