@@ -242,26 +242,25 @@ def _numbers(who: str, where: str, obj, keys) -> dict:
     for k in keys:
         if k not in obj:
             raise ModelError(f"{who}: {where}: {k} is missing")
-        v = obj[k]
-        if isinstance(v, bool) or not isinstance(v, (int, float)):
-            raise ModelError(f"{who}: {where}: {k} = {v!r} must be a number")
-        try:
-            x = float(v)
-        except OverflowError:
-            raise ModelError(f"{who}: {where}: {k} is too large to be a number") from None
+        x = _as_number(obj[k], f"{who}: {where}: {k}")
         if not math.isfinite(x):
             raise ModelError(f"{who}: {where}: {k} = {x!r} must be finite")
         out[k] = x
     return out
 
 
-def _unit_number(who, key, k, x, lo, hi) -> float:
-    if isinstance(x, bool) or not isinstance(x, (int, float)):
-        raise ModelError(f"{who}: units.{key}[{k}] = {x!r} must be a number")
+def _as_number(v, label) -> float:
+    """*v* as a float (a JSON number, not a bool), or ModelError naming *label*."""
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise ModelError(f"{label} = {v!r} must be a number")
     try:
-        v = float(x)
+        return float(v)
     except OverflowError:
-        raise ModelError(f"{who}: units.{key}[{k}] is too large") from None
+        raise ModelError(f"{label} is too large to be a number") from None
+
+
+def _unit_number(who, key, k, x, lo, hi) -> float:
+    v = _as_number(x, f"{who}: units.{key}[{k}]")
     if not (math.isfinite(v) and lo <= v <= hi):
         raise ModelError(f"{who}: units.{key}[{k}] = {v!r} must be between {lo:g} and {hi:g}")
     return v

@@ -35,13 +35,8 @@ class FileActions:
                 return None
         else:
             p = shipped.path(shipped.HUMAN if ans == human else shipped.FELINE)
-        try:
-            ftdb = vm_core.load(p)
-        except (VMError, OSError) as e:
-            self.prompts.error("Cannot open the fiber-type database", str(e))
-            return None
-        if not isinstance(ftdb, vm_core.FiberTypeDatabase):
-            self.prompts.error("Not a fiber-type database", f"{p} is a muscle database")
+        ftdb = self._read_fiber_types(p)
+        if ftdb is None:
             return None
         self.statusBar().showMessage("New muscle database; Edit → Add Muscle to start", 8000)
         return MuscleDatabase(ftdb, [], fiber_type_path=str(ftdb.path or p))
