@@ -210,7 +210,8 @@ def test_sarcomere_length_refused(qtbot, window):
     w.sarcomere_edit.setText("-1")
     w.sarcomere_edit.editingFinished.emit()
     assert w.db.general.sarcomere_length == 2.4 and w.sarcomere_edit.text() == "2.4"
-    assert "Refused" in status(w) and "sarcomere_length" in status(w)
+    # named as the field's label says, not by the core's attribute name
+    assert "Refused" in status(w) and "Optimal sarcomere length" in status(w) and "sarcomere_length" not in status(w)
     assert "Refused" in w.sarcomere_edit.toolTip()
 
 

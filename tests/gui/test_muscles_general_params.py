@@ -29,6 +29,18 @@ def open_from_menu(w, attr):
     return d
 
 
+def form_label(d, attr):
+    """The text of the form label beside *attr*'s field (without its colon)."""
+    from PySide6.QtWidgets import QFormLayout
+    form = d.findChild(QFormLayout)
+    for r in range(form.rowCount()):
+        field = form.itemAt(r, QFormLayout.FieldRole)
+        lay = field.layout() if field is not None else None
+        if lay is not None and any(lay.itemAt(k).widget() is d.edits[attr] for k in range(lay.count())):
+            return form.itemAt(r, QFormLayout.LabelRole).widget().text().rstrip(":")
+    raise AssertionError(f"no form row holds {attr}")
+
+
 def type_value(qtbot, d, attr, text):
     e = d.edits[attr]
     e.selectAll()
@@ -59,7 +71,7 @@ def test_specific_tension_of_a_shipped_database_is_saved_as_a_copy(qtbot, tmp_pa
     assert w.isWindowModified()                      # the muscle database now names another file
     # one undoable step, and our own write is not reloaded as an outside change
     qtbot.wait(400)
-    assert w.undo_stack.count() == 1 and "specific_tension 40" in w.undo_stack.text(0)
+    assert w.undo_stack.count() == 1 and "Specific tension 40" in w.undo_stack.text(0)
     w.undo_stack.undo()
     assert w.mdb.derived(row).f0 == pytest.approx(f0)
     w.undo_stack.redo()
@@ -83,7 +95,9 @@ def test_a_refused_value_writes_nothing(qtbot, attr, text):
     type_value(qtbot, d, attr, text)
     qtbot.mouseClick(d.write_button, Qt.LeftButton)
     kind, title, message = w.prompts.messages[-1]
-    assert kind == "error" and attr in message and text in message
+    # the field is named as the window's form labels it, not by the core's attribute
+    label = form_label(d, attr)
+    assert kind == "error" and f"{label} = '{text}'" in message and f"{attr} =" not in message
     assert w.prompts.asked == []                     # no file was asked for
     assert (w.mdb.general.specific_tension, w.mdb.general.kT, w.mdb.general.cT) == old
     assert w.undo_stack.count() == 0

@@ -6,9 +6,15 @@ QUndoStack mirroring it; it carries new / open / save / save as / recent /
 close / quit, the title with ``*``, the unsaved-changes question, Undo and
 Redo, and :meth:`run`, which applies a core command and returns its refusal.
 
-Every action made by :meth:`make_action` commits the cell, field or comment
-being typed first, so Ctrl+S saves what is on the screen.  Secondary windows
+Every action made by :meth:`make_action` (and every button connected through
+:meth:`committing`) commits the cell, field or comment being typed first, so
+Ctrl+S saves what is on the screen.  Secondary windows
 call :meth:`share_actions` so that every shortcut works wherever the focus is.
+
+Refusals name fields as the window shows them: :attr:`field_labels` (a
+:class:`~vm_gui.common.fieldlabels.FieldLabels`, set by the subclass from the
+tables its headers come from) rewrites the core's messages; a secondary
+window passes its own to :meth:`run`.
 
 A subclass supplies ``APP_NAME`` (recent files), ``TITLE``, ``UNTITLED``,
 ``SAVE_SUGGESTION`` and the file rules: :meth:`new_database`,
@@ -27,9 +33,10 @@ from vm_core import shipped
 from vm_core.document import Document
 from vm_core.errors import VMError
 
+from .fieldlabels import FieldLabels
 from .prompts import PromptService
 from .recent import RecentFiles
-from .undo import CoreCommand, refusal_message
+from .undo import CoreCommand
 
 #: the toolbar's Undo / Redo: short labels, the command's text in the tooltip
 SHORT_UNDO, SHORT_REDO = "Undo", "Redo"
@@ -75,6 +82,8 @@ class DocumentWindow(QMainWindow):
         self.secondary_windows: list[QWidget] = []
         #: line edits whose text is an edit of the database (committed by every action)
         self.committing_line_edits: list[QLineEdit] = []
+        #: the main window's names of the core's fields, for refusal messages
+        self.field_labels = FieldLabels()
 
     # ------------------------------------------------------------ the database
     @property
@@ -114,17 +123,22 @@ class DocumentWindow(QMainWindow):
             self.prompts.warning("Opened with notes", "\n".join(report))
 
     # ----------------------------------------------------------------- edits
-    def run(self, command) -> str | None:
+    def run(self, command, labels: FieldLabels | None = None) -> str | None:
         """Apply core *command* and push it; None on success, else the refusal
-        (also shown in the status bar; the database is unchanged)."""
+        (also shown in the status bar; the database is unchanged), naming the
+        field as *labels* (default: :attr:`field_labels`) say the window shows it."""
         try:
             self.document.execute(command)
         except (VMError, ValueError, KeyError, IndexError, ArithmeticError) as e:
-            return self.refuse(refusal_message(e))
+            return self.refuse(self.refusal_text(e, labels))
         self.undo_stack.push(CoreCommand(self.document, command))
         note = f" ({command.message})" if command.message else ""
         self.statusBar().showMessage(command.label + note, 8000)
         return None
+
+    def refusal_text(self, e: BaseException, labels: FieldLabels | None = None) -> str:
+        """The message of core refusal *e*, naming its field as the window does."""
+        return (labels or self.field_labels).message(e)
 
     def refuse(self, message: str) -> str:
         self.statusBar().showMessage("Refused: " + message, 10000)
@@ -148,7 +162,7 @@ class DocumentWindow(QMainWindow):
             a.setStatusTip(tip)
             a.setToolTip(tip)
         a.setObjectName(name or action_name(text))
-        a.triggered.connect(lambda _checked=False: self._triggered(slot))
+        a.triggered.connect(self.committing(slot))
         if menu is not None:
             menu.addAction(a)
         return a
@@ -171,6 +185,11 @@ class DocumentWindow(QMainWindow):
     def _triggered(self, slot) -> None:
         self.commit_pending_edit()
         slot()
+
+    def committing(self, slot):
+        """*slot* as a handler of a signal (an action's triggered, a button's
+        clicked) that commits the open editor first, as every menu action does."""
+        return lambda *_args: self._triggered(slot)
 
     def build_file_menu(self, extra=None):
         """File menu: New, Open, Open Recent, *extra(menu)*, Save, Save As, Close, Quit."""

@@ -15,10 +15,6 @@ from vm_core.errors import VMError
 REFUSALS = (VMError, ValueError, KeyError, IndexError, ArithmeticError)
 
 
-def refusal_message(e: BaseException) -> str:
-    return str(e).strip("'\"") if isinstance(e, KeyError) else str(e)
-
-
 class CoreCommand(QUndoCommand):
     """Wraps a :class:`vm_core.commands.Command` already executed by *document*."""
 

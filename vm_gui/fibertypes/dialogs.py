@@ -84,8 +84,9 @@ class CoefficientsWindow(SecondaryWindow):
         self.back_button.setObjectName("back_to_main")
         self.help_button = QPushButton("Help")
         self.help_button.setObjectName("coefficients_help")
-        self.prev_button.clicked.connect(lambda: self.show_fiber(self.model.fiber_index - 1))
-        self.next_button.clicked.connect(lambda: self.show_fiber(self.model.fiber_index + 1))
+        # a coefficient being typed is committed to the fiber type it was typed for, then the next is shown
+        self.prev_button.clicked.connect(main.committing(lambda: self.show_fiber(self.model.fiber_index - 1)))
+        self.next_button.clicked.connect(main.committing(lambda: self.show_fiber(self.model.fiber_index + 1)))
         self.back_button.clicked.connect(self.back_to_main)
         self.help_button.clicked.connect(lambda: main.show_help("coefficients"))
 

@@ -60,7 +60,7 @@ class FileActions:
         try:
             self.db.save(path)
         except (VMError, OSError, ValueError) as e:
-            self.prompts.error("Cannot save", str(e))
+            self.prompts.error("Cannot save", self.refusal_text(e))
             return None
         return f" ({unnamed} unnamed column{'s' if unnamed != 1 else ''} not saved)" if unnamed else ""
 

@@ -12,11 +12,28 @@ from PySide6.QtGui import QBrush, QColor
 
 from vm_core.fibertypes import (COEFFICIENT_GROUPS, FIELD_LABELS, FIELD_UNITS, GENERAL_DEFAULTS,
                                 GENERAL_DESCRIPTIONS, GENERAL_FIELDS, GENERAL_UNITS)
+from vm_gui.common.fieldlabels import FieldLabels, general_label
 
 from .helptexts import COEFFICIENT_HELP, GENERAL_HELP, MAIN_FIELDS, MAIN_HELP
 
 REFUSED_BRUSH = QBrush(QColor(255, 190, 190))
 DERIVED_BRUSH = QBrush(QColor(235, 240, 250))
+
+
+#: the main window's label of the sarcomere-length field
+SARCOMERE_LABEL = general_label("sarcomere_length")
+
+
+def field_labels() -> FieldLabels:
+    """The names vm-fibertypes shows for the core's fields, from the tables
+    its headers come from: the main grid's rows and the coefficients'
+    (FIELD_LABELS), the general parameters' rows (:func:`general_label`) and
+    the sarcomere-length field.  Refusals name fields by these."""
+    labels = dict(FIELD_LABELS)
+    labels.update({"Fiber_Type_Name": FIELD_LABELS["name"], "Recruitment_Rank": FIELD_LABELS["recruitment_rank"]})
+    labels.update({a: general_label(a) for a, *_ in GENERAL_FIELDS})
+    labels["sarcomere length"] = SARCOMERE_LABEL
+    return FieldLabels(labels)
 
 
 def fmt(value) -> str:
@@ -387,9 +404,7 @@ class GeneralModel(_ParameterTableModel):
         if role == Qt.DisplayRole:
             if a == "comments":
                 return ["Comments", value.replace("\n", " \u23ce "), "", ""][c]
-            desc = GENERAL_DESCRIPTIONS.get(a, a)
-            label = desc[0].upper() + desc[1:] + ("" if a in ("specific_tension", "viscosity") else f" ({a})")
-            return [label, fmt(value), GENERAL_UNITS.get(a, "") or "-", fmt(GENERAL_DEFAULTS[a])][c]
+            return [general_label(a), fmt(value), GENERAL_UNITS.get(a, "") or "-", fmt(GENERAL_DEFAULTS[a])][c]
         if role == Qt.EditRole and c == self.VALUE:
             return value if a == "comments" else edit_text(value)
         if role == Qt.ToolTipRole:

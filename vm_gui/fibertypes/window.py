@@ -24,7 +24,7 @@ from . import helptexts
 from .clipboard import Clipboard, ClipboardActions
 from .curvespanel import CurvesPanel
 from .fileactions import NEW_TEMPLATES, FileActions
-from .models import FiberTypeTableModel, fmt
+from .models import SARCOMERE_LABEL, FiberTypeTableModel, field_labels, fmt
 
 __all__ = ["FiberTypesWindow", "Clipboard", "NEW_TEMPLATES", "APP_TITLE"]
 
@@ -91,6 +91,7 @@ class FiberTypesWindow(FileActions, ClipboardActions, DocumentWindow):
     def __init__(self, db: FiberTypeDatabase | None = None, prompts: PromptService | None = None,
                  parent=None):
         super().__init__(db if db is not None else shipped.open_untitled(shipped.FELINE), prompts, parent)
+        self.field_labels = field_labels()
         self.clipboard: Clipboard | None = None
         self.coefficients_window = None
         self.general_window = None
@@ -117,7 +118,7 @@ class FiberTypesWindow(FileActions, ClipboardActions, DocumentWindow):
         self.file_label.setObjectName("file_label")
 
         top = QHBoxLayout()
-        sl = QLabel("Optimal sarcomere length (um):")
+        sl = QLabel(f"{SARCOMERE_LABEL} (um):")
         sl.setToolTip(helptexts.MAIN_HELP["sarcomere_length"])
         top.addWidget(sl)
         top.addWidget(self.sarcomere_edit)
@@ -148,7 +149,7 @@ class FiberTypesWindow(FileActions, ClipboardActions, DocumentWindow):
 
         self.curves = CurvesPanel()
         self.curves.controlsChanged.connect(self.update_curves)
-        self.curves.export_button.clicked.connect(self.export_curves)
+        self.curves.export_button.clicked.connect(self.committing(self.export_curves))
 
         left = QWidget()
         lv = QVBoxLayout(left)
@@ -284,7 +285,7 @@ class FiberTypesWindow(FileActions, ClipboardActions, DocumentWindow):
         try:
             plan = plan_edit(ft, attr, value)
         except ValidationError as e:
-            return self.refuse(str(e))
+            return self.refuse(self.refusal_text(e))
         if not plan.changed:
             return None
         if attr == "v05":
@@ -318,7 +319,7 @@ class FiberTypesWindow(FileActions, ClipboardActions, DocumentWindow):
         try:
             plan = plan_sarcomere_length(self.db, value)
         except ValidationError as e:
-            return self.refuse(str(e))
+            return self.refuse(self.refusal_text(e))
         if not plan.changed:
             return None
         rescale = plan.ask and self.prompts.question(

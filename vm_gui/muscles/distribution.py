@@ -17,6 +17,7 @@ from PySide6.QtWidgets import (QAbstractItemView, QDialog, QHBoxLayout, QLabel, 
 
 from vm_core import commands as C
 from vm_core.muscles import RECRUITMENT
+from vm_gui.common.fieldlabels import FieldLabels
 
 from .preview import PALETTE
 
@@ -24,6 +25,19 @@ TOTAL_COLUMNS = [("fraction", "Total PCSA (P)", "Fraction of the muscle's PCSA g
                   "editing it re-apportions the units by the type's method"),
                  ("n_units", "Units (N)", "Number of motor units; editing it re-apportions"),
                  ("method", "Method", "Apportioning method (Muscles → Apportion to change it); read-only")]
+#: row header of the units table
+UNIT_ROW = "Unit {k}"
+
+
+def field_labels(fallback: FieldLabels | None = None) -> FieldLabels:
+    """The names this window shows for the core's fields: the totals table's
+    columns (TOTAL_COLUMNS) by fiber type (its rows), and the units table's
+    cells (row 'Unit k', column the fiber type)."""
+    total = {k: h for k, h, _t in TOTAL_COLUMNS}
+    return FieldLabels(patterns={"PCSA/units of {ft}": total["fraction"] + " of {ft}",
+                                 "PCSA fraction of {ft}": total["fraction"] + " of {ft}",
+                                 "units of {ft}": total["n_units"] + " of {ft}",
+                                 "unit {k} of {ft}": UNIT_ROW + " of {ft}"}, fallback=fallback)
 
 
 class _Base(QAbstractTableModel):
@@ -125,7 +139,7 @@ class UnitsModel(_Base):
             return None
         if o == Qt.Horizontal:
             return self.fts[s] if s < len(self.fts) else None
-        return f"Unit {s + 1}"
+        return UNIT_ROW.format(k=s + 1)
 
     def data(self, index, role=Qt.DisplayRole):
         if not index.isValid():
@@ -173,6 +187,7 @@ class ManualDistributionDialog(QDialog):
         super().__init__(window)
         self.window = window
         self.muscle_obj = window.mdb.muscles[row]
+        self.field_labels = field_labels(window.field_labels)
         self.setModal(False)
         self.setAttribute(Qt.WA_DeleteOnClose, True)
         self.resize(900, 620)
@@ -281,7 +296,7 @@ class ManualDistributionDialog(QDialog):
         return self.mdb.columns()
 
     def apply(self, cmd, model, cell) -> bool:
-        err = self.window.run(cmd)
+        err = self.window.run(cmd, self.field_labels)
         if err is not None:
             model.invalid[cell] = err
             self.note.setText("Refused: " + err)

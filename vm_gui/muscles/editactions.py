@@ -76,7 +76,7 @@ class EditActions:
         try:
             incoming.change_fiber_type_db(here, mapping, self.mdb.fiber_type_path)
         except VMError as e:
-            self.prompts.error("Cannot paste", str(e))
+            self.prompts.error("Cannot paste", self.refusal_text(e))
             return None
         return incoming.muscles
 

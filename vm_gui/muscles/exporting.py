@@ -69,7 +69,7 @@ def export_model(window) -> str | None:
     try:
         warnings = fn(mdb, names, path, recruitment=mdb.recruitment, outputs=list(mdb.outputs))
     except Exception as e:  # the core's ModelError / ValidationError / OSError
-        window.prompts.error("Cannot export the model", str(e))
+        window.prompts.error("Cannot export the model", window.refusal_text(e))
         return None
     msg = f"Exported {', '.join(names)} ({mdb.recruitment}) to {path}"
     if warnings:
@@ -104,7 +104,7 @@ def export_fmu(window) -> str | None:
     res = _with_wait_cursor(window, f"Compiling the FMU of {names[0]}…", fmu.export_fmu, mdb,
                             names[0], path, recruitment=mdb.recruitment, outputs=list(mdb.outputs))
     if isinstance(res, Exception):  # the core's ModelError / ValidationError / OSError
-        window.prompts.error("Cannot export the FMU", str(res))
+        window.prompts.error("Cannot export the FMU", window.refusal_text(res))
         return None
     _fmu_report(window, res)
     return path
@@ -160,7 +160,7 @@ def rebuild_model(window):
     try:
         report = fn(path, mdb, recruitment=mdb.recruitment)
     except Exception as e:
-        window.prompts.error("Cannot rebuild the model", str(e))
+        window.prompts.error("Cannot rebuild the model", window.refusal_text(e))
         return None
     window.prompts.info("Rebuild existing model", _report_text(path, report))
     return report
@@ -174,7 +174,7 @@ def _rebuild_fmu(window, path):
         if name in mdb and not window.confirm_checks([mdb.index(name)], what="rebuild"):
             return None
     except Exception as e:
-        window.prompts.error("Cannot rebuild the FMU", str(e))
+        window.prompts.error("Cannot rebuild the FMU", window.refusal_text(e))
         return None
     report = _with_wait_cursor(window, f"Rebuilding {path}…", fmu.rebuild_fmu, path, mdb,
                                recruitment=mdb.recruitment)

@@ -232,7 +232,7 @@ class FileActions:
         try:
             written = self.mdb.save(path, replace_fiber_types=replace)
         except (VMError, OSError) as e:
-            self.prompts.error("Cannot save", str(e))
+            self.prompts.error("Cannot save", self.refusal_text(e))
             return None
         skipped = len(self.mdb.muscles) - len(self.mdb.saved_muscles())
         note = f" ({skipped} unnamed row{'s' if skipped != 1 else ''} not saved)" if skipped else ""

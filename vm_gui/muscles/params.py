@@ -23,6 +23,7 @@ from vm_core import shipped
 from vm_core.errors import ValidationError, VMError
 from vm_core.fibertypes import (GENERAL_DESCRIPTIONS, GENERAL_FIELDS, GENERAL_UNITS, MUSCLE_EDITABLE_GENERAL,
                                 with_general_parameters)
+from vm_gui.common.fieldlabels import general_label
 from vm_gui.common.prompts import SAVE_FILTER
 
 SHOWN = ("specific_tension", "cT", "kT", "LrT", "sarcomere_length")
@@ -66,7 +67,7 @@ class FiberTypeParamsPanel(QGroupBox):
         self.edit_button.setObjectName("edit_general_params")
         self.edit_button.setToolTip("Change the specific tension and the tendon coefficients (written to the "
                                     "fiber-type database; F0 follows)")
-        self.edit_button.clicked.connect(lambda: edit_general(window, "specific_tension"))
+        self.edit_button.clicked.connect(window.committing(lambda: edit_general(window, "specific_tension")))
         lay.addWidget(self.edit_button)
         self.button = _open_button(window)
         lay.addWidget(self.button)
@@ -94,8 +95,8 @@ class FiberTypeParamsDialog(QDialog):
         form = QFormLayout()
         self.values = {}
         self.edits = {}
-        for attr, original, unit, _d, _default in GENERAL_FIELDS:
-            name = QLabel(f"{original}:")
+        for attr, _original, unit, _d, _default in GENERAL_FIELDS:
+            name = QLabel(f"{general_label(attr)}:")
             name.setToolTip(_tip(attr))
             if attr in MUSCLE_EDITABLE_GENERAL:
                 e = QLineEdit()
@@ -171,6 +172,12 @@ class FiberTypeParamsDialog(QDialog):
         return ok
 
 
+def _naming(dest, e) -> str:
+    """The error *e* about file *dest*, naming it once."""
+    text = str(e)
+    return text if str(dest) in text else f"{dest}: {text}"
+
+
 def write_general(window, values: dict) -> bool:
     """Set general parameters *values* (attr -> text) of the muscle
     database's fiber-type database, save that file (asking where when it is
@@ -182,7 +189,7 @@ def write_general(window, values: dict) -> bool:
     try:
         new = with_general_parameters(old, values)
     except (ValidationError, KeyError) as e:
-        window.prompts.error("Value refused", str(e))
+        window.prompts.error("Value refused", window.refusal_text(e))
         return False
     if new is None:
         window.statusBar().showMessage("No parameter changed", 5000)
@@ -204,16 +211,16 @@ def write_general(window, values: dict) -> bool:
         window._watcher.removePaths(watched)     # our own write is not an outside change to reload
     try:
         new.save(dest)
-    except (VMError, OSError) as e:
-        window.prompts.error("Cannot save the fiber-type database", f"{dest}: {e}")
+    except (VMError, OSError, ValueError) as e:
+        window.prompts.error("Cannot save the fiber-type database", _naming(dest, e))
         window._watch_fiber_type_file()
         return False
-    changed = ", ".join(f"{a} {getattr(new.general, a):g}" for a in MUSCLE_EDITABLE_GENERAL
+    changed = ", ".join(f"{general_label(a)} {getattr(new.general, a):g}" for a in MUSCLE_EDITABLE_GENERAL
                         if getattr(new.general, a) != getattr(old.general, a))
     try:
         written = vm_core.load(dest)
     except (VMError, OSError) as e:
-        window.prompts.error("Cannot read the fiber-type database back", f"{dest}: {e}")
+        window.prompts.error("Cannot read the fiber-type database back", _naming(dest, e))
         window._watch_fiber_type_file()
         return False
     cmd = C.ChangeFiberTypeDatabase(mdb, written, {}, str(dest))
@@ -227,18 +234,14 @@ def write_general(window, values: dict) -> bool:
 
 def add_menu_entries(window, menu) -> None:
     """The original's "Change specific tension" and "Edit tendon properties"
-    in the muscle app's Muscles menu."""
-    from PySide6.QtGui import QAction
+    in the muscle app's Muscles menu (made by the window's make_action: the
+    cell being typed is committed first)."""
     for text, attr, tip in (("Change &Specific Tension…", "specific_tension",
                              "Specific tension of the fiber-type database (F0 = PCSA x specific tension)"),
                             ("Edit &Tendon Properties…", "cT",
                              "Tendon coefficients cT, kT, LrT of the fiber-type database")):
-        a = QAction(text, window)
-        a.setObjectName(f"action_general_{attr}")
-        a.setStatusTip(tip)
-        a.setToolTip(tip)
-        a.triggered.connect(lambda _c=False, attr=attr: edit_general(window, attr))
-        menu.addAction(a)
+        window.make_action(menu, text, lambda attr=attr: edit_general(window, attr), None, tip,
+                           name=f"action_general_{attr}")
 
 
 def edit_general(window, attr: str) -> FiberTypeParamsDialog:

@@ -52,9 +52,10 @@ class _Signals(QObject):
 
 
 class _Job(QRunnable):
-    def __init__(self, gen, job, fn, signals, newest):
+    def __init__(self, gen, job, fn, signals, newest, describe=str):
         super().__init__()
         self.gen, self.job, self.fn, self.signals, self.newest = gen, job, fn, signals, newest
+        self.describe = describe   # an error's text, naming fields as the window does
         self.setAutoDelete(True)
 
     def run(self):
@@ -65,7 +66,7 @@ class _Job(QRunnable):
         try:
             res = self.fn(self.job)
         except Exception as e:  # reported in the panel, never raised into Qt
-            res = {"error": f"{type(e).__name__}: {e}", "trace": traceback.format_exc()}
+            res = {"error": f"{type(e).__name__}: {self.describe(e)}", "trace": traceback.format_exc()}
         res["seconds"] = time.perf_counter() - t0
         self.signals.done.emit(self.gen, res)
 
@@ -137,7 +138,7 @@ class PreviewPanel(QWidget):
         self.export_button = QPushButton("Export plots…")
         self.export_button.setToolTip("Save the preview's plots (force and additional outputs) as a PNG or "
                                       "SVG picture, or their data as CSV")
-        self.export_button.clicked.connect(self.export)
+        self.export_button.clicked.connect(window.committing(self.export))
         bar.addWidget(self.export_button)
         lay.addLayout(bar)
         self.settings_bar = PreviewSettingsBar(self)
@@ -223,7 +224,8 @@ class PreviewPanel(QWidget):
         self._started_at = time.monotonic()
         self._notice_timer.start(self.slow_notice_ms)
         self.pool.clear()               # queued jobs not yet started are stale now
-        self.pool.start(_Job(gen, job, self.compute_fn, self.signals, lambda: self.generation))
+        self.pool.start(_Job(gen, job, self.compute_fn, self.signals, lambda: self.generation,
+                             self.window.field_labels.message))
 
     def _on_done(self, gen: int, result):
         if self._closed:

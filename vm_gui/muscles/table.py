@@ -11,8 +11,10 @@ from PySide6.QtCore import QAbstractTableModel, QModelIndex, Qt
 from PySide6.QtGui import QBrush, QColor, QFont
 
 from vm_core.errors import VMError
+from vm_core.fibertypes import FIELD_LABELS, GENERAL_FIELDS
 from vm_core.limits import LMAX_PLAUSIBLE
-from vm_core.muscles import MUSCLE_DESCRIPTIONS, MUSCLE_FIELDS, MUSCLE_UNITS
+from vm_core.muscles import MUSCLE_DESCRIPTIONS, MUSCLE_FIELDS, MUSCLE_LABELS, MUSCLE_UNITS
+from vm_gui.common.fieldlabels import FieldLabels, general_label
 
 #: (key, header, tooltip) of the derived, read-only columns
 DERIVED = [
@@ -21,6 +23,9 @@ DERIVED = [
                       "Read-only."),
     ("lmax", "Lmax\n(L0)", "Maximal fascicle length at Lpath, in L0 (typically 1.0 to 1.4). Read-only."),
 ]
+
+#: header of a fiber type's P/N column
+FT_HEADER = "{ft}\n(PCSA/units)"
 
 FIELD_KEYS = [a for a, _l, _u, _d in MUSCLE_FIELDS]
 N_FIXED = len(FIELD_KEYS) + len(DERIVED)
@@ -33,6 +38,23 @@ UNNAMED_BG = QColor(255, 245, 200)
 def _header(attr: str, label: str) -> str:
     u = MUSCLE_UNITS[attr]
     return f"{label}\n({u})" if u else label
+
+
+def field_labels() -> FieldLabels:
+    """The names the muscles window shows for the core's fields, from the
+    tables its headers come from: the muscle columns (MUSCLE_FIELDS), the
+    P/N column of each fiber type, and the general
+    parameters as the parameters window shows them (:func:`general_label`).
+    Refusals (of a cell, at export, in the preview) name fields by these."""
+    labels = dict(MUSCLE_LABELS)
+    labels["Muscle_Name"] = MUSCLE_LABELS["name"]
+    labels["L0T/L0"] = f"{MUSCLE_LABELS['L0T']} / {MUSCLE_LABELS['L0']}"
+    labels.update({a: general_label(a) for a, *_ in GENERAL_FIELDS})
+    labels.update({"Recruitment_Rank": FIELD_LABELS["recruitment_rank"], "f05": FIELD_LABELS["f05"],
+                   "fmin": FIELD_LABELS["fmin"], "fmax": FIELD_LABELS["fmax"]})
+    column = FT_HEADER.replace("\n", " ")
+    return FieldLabels(labels, {"PCSA/units of {ft}": column, "PCSA fraction of {ft}": "P in " + column,
+                                "units of {ft}": "N in " + column})
 
 
 class MuscleTableModel(QAbstractTableModel):
@@ -139,8 +161,7 @@ class MuscleTableModel(QAbstractTableModel):
             for k, h, _t in DERIVED:
                 if k == key:
                     return h
-            ft = key[3:]
-            return f"{ft}\n(PCSA/units)"
+            return FT_HEADER.format(ft=key[3:])
         if role == Qt.ToolTipRole:
             if key in FIELD_KEYS:
                 u = MUSCLE_UNITS[key]

@@ -10,7 +10,7 @@ import os
 import subprocess
 
 from PySide6.QtCore import QFileSystemWatcher, Qt
-from PySide6.QtGui import QAction, QActionGroup, QKeySequence
+from PySide6.QtGui import QActionGroup, QKeySequence
 from PySide6.QtWidgets import QAbstractItemView, QHBoxLayout, QLabel, QSplitter, QTableView, QVBoxLayout, QWidget
 
 import vm_core
@@ -24,7 +24,7 @@ from vm_gui.common.prompts import PromptService
 from . import exporting, helptexts
 from .editactions import EditActions
 from .fileactions import FileActions
-from .table import MuscleTableModel
+from .table import MuscleTableModel, field_labels
 
 APP_NAME = "vm-muscles"
 TITLE_SUFFIX = "Virtual Muscle Muscles"
@@ -54,6 +54,7 @@ class MusclesWindow(FileActions, EditActions, DocumentWindow):
                  launcher=None):
         super().__init__(mdb if mdb is not None else shipped.open_untitled(shipped.SAMPLE_MUSCLES), prompts)
         self.launcher = launcher if launcher is not None else (lambda argv: subprocess.Popen(argv))
+        self.field_labels = field_labels()
         self.clipboard: list = []
         self.clipboard_source = ""
         self.help_windows: dict = {}
@@ -205,22 +206,18 @@ class MusclesWindow(FileActions, EditActions, DocumentWindow):
         self.strategy_group = QActionGroup(self)
         self.strategy_actions = {}
         for key, (label, _o) in RECRUITMENT.items():
-            a = QAction(label, self, checkable=True)
-            a.setObjectName("strategy:" + key)
-            a.setToolTip(helptexts.STRATEGIES[key])
+            a = self._action(rs, label, lambda k=key: self.set_recruitment(k), None, helptexts.STRATEGIES[key],
+                             name="strategy:" + key)
+            a.setCheckable(True)
             a.setStatusTip(helptexts.STRATEGIES[key][:120])
-            a.triggered.connect(lambda _c=False, k=key: self.set_recruitment(k))
             self.strategy_group.addAction(a)
-            rs.addAction(a)
             self.strategy_actions[key] = a
         rs.setToolTipsVisible(True)
         out = mo.addMenu("Additional &Outputs")
         self.output_actions = {}
         for key, label in OUTPUTS.items():
-            a = QAction(label, self, checkable=True)
-            a.setObjectName("output:" + key)
-            a.triggered.connect(lambda _c=False, k=key: self.toggle_output(k))
-            out.addAction(a)
+            a = self._action(out, label, lambda k=key: self.toggle_output(k), None, name="output:" + key)
+            a.setCheckable(True)
             self.output_actions[key] = a
         mo.addSeparator()
         self.act_export = self._action(mo, "&Export Model…", self.export_model, "Ctrl+E",
@@ -309,9 +306,9 @@ class MusclesWindow(FileActions, EditActions, DocumentWindow):
     def _document_changed(self, changes):
         self.show_database(new=any(c.kind == "reset" for c in changes))
 
-    def run(self, command) -> str | None:
+    def run(self, command, labels=None) -> str | None:
         """Apply *command* and push it; None, or the refusal (shown in the status bar)."""
-        err = super().run(command)
+        err = super().run(command, labels)
         if err is None and command.message:
             self.statusBar().showMessage(command.message, 10000)
             self.prompts.info("Apportioning", command.message)
@@ -323,8 +320,7 @@ class MusclesWindow(FileActions, EditActions, DocumentWindow):
             try:
                 P, N = parse_fraction_units(text, self.mdb.muscles[row].label, ft)
             except VMError as e:
-                self.statusBar().showMessage(str(e), 10000)
-                return str(e)
+                return self.refuse(self.refusal_text(e))
             cmd = C.SetAllocation(self.mdb, row, ft, P, None if N == -1 else N)
         else:
             cmd = C.SetMuscleField(self.mdb, row, key, text)
