@@ -75,6 +75,26 @@ def test_checking_in_the_list_draws_the_checked_types(qtbot, window):
     assert fl_names(w) == ["SS", "Slow", "F"]
 
 
+def test_the_drawn_set_and_plot_settings_are_remembered(qtbot, make_window):
+    """The drawn set (all / selected / checked, and what is unchecked), Af's
+    length and PE1's Lmax come back in the next session (QSettings)."""
+    w = make_window()
+    assert w.curves.mode() == "all"                  # the first session: everything drawn
+    w.curves.type_list.item(2).setCheckState(Qt.Unchecked)
+    w.curves.af_length.setValue(1.25)
+    w.curves.lmax.setValue(1.4)
+    assert w.curves.mode() == "checked" and fl_names(w) == ["SS", "S"]
+    w.close()
+    w2 = make_window()
+    c = w2.curves
+    assert (c.mode(), c.af_length.value(), c.lmax.value()) == ("checked", 1.25, 1.4)
+    assert fl_names(w2) == ["SS", "S"]
+    assert c.curve("passive", "PE1 (Lmax 1.4)") is not None
+    c.draw_mode.setCurrentIndex(c.draw_mode.findData("selected"))
+    w2.close()
+    assert make_window().curves.mode() == "selected"
+
+
 def test_thirty_types_distinct_styles_and_readable_legend(make_window):
     w = make_window(thirty_types())
     fl = [c for c in w.curves.plots["fl"].getPlotItem().listDataItems()]

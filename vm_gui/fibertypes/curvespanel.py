@@ -24,6 +24,7 @@ from PySide6.QtWidgets import (QComboBox, QDoubleSpinBox, QGridLayout, QHBoxLayo
 
 from vm_core import curves
 from vm_gui.common.plotexport import export_csv, export_widget_png, export_widget_svg
+from vm_gui.common.recent import settings as app_settings
 
 PALETTE = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2",
            "#17becf", "#7f7f7f", "#bcbd22"]
@@ -33,6 +34,9 @@ SYMBOLS = ["o", "s", "t", "d"]
 #: (key, label) of the choices of drawn fiber types
 DRAW_MODES = (("all", "All fiber types"), ("selected", "Selected columns"),
               ("checked", "Checked in the list"))
+
+#: QSettings group of the view settings remembered between sessions
+VIEW_GROUP = "curves"
 
 LENGTHS = np.linspace(0.5, 1.8, 261)
 TENDON_LENGTHS = np.linspace(0.95, 1.02, 141)
@@ -243,6 +247,9 @@ class CurvesPanel(QWidget):
         self.type_list.itemChanged.connect(self._check_toggled)
         self._list_key = None
         self._filling = False
+        #: fiber-type names unchecked in the list (remembered; new names start checked)
+        self._unchecked: set[str] = set()
+        self._app_name = ""
         self.note = QLabel("")
         self.note.setObjectName("curves_note")
         self.note.setWordWrap(True)
@@ -277,6 +284,46 @@ class CurvesPanel(QWidget):
             pi.legend.removeItem(item)
         return item
 
+    # ------------------------------------------------------------------ view settings
+    def remember(self, app_name: str) -> None:
+        """Restore the view settings of *app_name*'s last session (the drawn
+        set, the names unchecked in the list, Af's length, PE1's Lmax) and
+        remember every later change (QSettings)."""
+        self._app_name = app_name
+        s = app_settings(app_name)
+        s.beginGroup(VIEW_GROUP)
+        mode = s.value("draw", "all")
+        unchecked = s.value("unchecked", [])
+        af, lmax = s.value("af_length", None), s.value("lmax", None)
+        s.endGroup()
+        if isinstance(unchecked, str):
+            unchecked = [unchecked]
+        self._unchecked = {str(n) for n in (unchecked or []) if n}
+        self.blockSignals(True)
+        try:
+            if self.draw_mode.findData(mode) >= 0:
+                self.set_mode(mode)
+            for spin, v in ((self.af_length, af), (self.lmax, lmax)):
+                try:
+                    spin.setValue(float(v))
+                except (TypeError, ValueError):
+                    pass
+        finally:
+            self.blockSignals(False)
+        self.controlsChanged.connect(self._save_view)
+
+    def _save_view(self) -> None:
+        if not self._app_name:
+            return
+        s = app_settings(self._app_name)
+        s.beginGroup(VIEW_GROUP)
+        s.setValue("draw", self.mode())
+        s.setValue("unchecked", sorted(self._unchecked))
+        s.setValue("af_length", self.af_length.value())
+        s.setValue("lmax", self.lmax.value())
+        s.endGroup()
+        s.sync()
+
     # ------------------------------------------------------------------ drawn set
     def mode(self) -> str:
         return self.draw_mode.currentData()
@@ -295,7 +342,9 @@ class CurvesPanel(QWidget):
         self._filling = True
         try:
             for k in range(self.type_list.count()):
-                self.type_list.item(k).setCheckState(Qt.Checked if k in columns else Qt.Unchecked)
+                it = self.type_list.item(k)
+                it.setCheckState(Qt.Checked if k in columns else Qt.Unchecked)
+                (self._unchecked.discard if k in columns else self._unchecked.add)(it.text())
         finally:
             self._filling = False
         self.controlsChanged.emit()
@@ -310,9 +359,11 @@ class CurvesPanel(QWidget):
             return [i for i in self.checked() if i < n]
         return list(range(n))
 
-    def _check_toggled(self, _item) -> None:
+    def _check_toggled(self, item) -> None:
         if self._filling:
             return
+        if item is not None:
+            (self._unchecked.discard if item.checkState() == Qt.Checked else self._unchecked.add)(item.text())
         if self.mode() != "checked":
             self.set_mode("checked")   # emits controlsChanged
         else:
@@ -333,7 +384,7 @@ class CurvesPanel(QWidget):
             for i, name in enumerate(names):
                 it = QListWidgetItem(_swatch(i), name)
                 it.setFlags(it.flags() | Qt.ItemIsUserCheckable)
-                it.setCheckState(old.get(name, Qt.Checked))
+                it.setCheckState(old.get(name, Qt.Unchecked if name in self._unchecked else Qt.Checked))
                 self.type_list.addItem(it)
         finally:
             self._filling = False

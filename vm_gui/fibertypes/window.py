@@ -148,6 +148,7 @@ class FiberTypesWindow(FileActions, ClipboardActions, DocumentWindow):
         self.table.horizontalHeader().sectionClicked.connect(lambda *_: self.update_curves())
 
         self.curves = CurvesPanel()
+        self.curves.remember(RECENT_NAME)      # the drawn set and the plot settings of the last session
         self.curves.controlsChanged.connect(self.update_curves)
         self.curves.export_button.clicked.connect(self.committing(self.export_curves))
 
