@@ -225,3 +225,11 @@ def test_all_zero_fiber_type_draws_without_a_warning(qtbot, make_ft_window):
     w.grab()
     QApplication.processEvents()
     assert w.curves is not None and w.db.fiber_types[0].name == "Z"
+    # then V0.5 and f0.5 typed into it (as for a type read with zero coefficients): their marks
+    # would sit on curves that have no value; a scatter of NaN alone made pyqtgraph warn
+    ft_edit(qtbot, w, "v05", 0, "1")
+    ft_edit(qtbot, w, "f05", 0, "10")
+    assert (ft.v05, ft.f05) == (-1, 10)
+    w.grab()
+    QApplication.processEvents()
+    assert not [n for n, *_ in w.curves.curves() if n.startswith(("fv: V0.5", "af: f0.5"))]

@@ -449,13 +449,18 @@ class CurvesPanel(QWidget):
             specs["af"].append((f"Af {name}", freqs, curves.activation_frequency_pps(ft, freqs, L_af),
                                 skey, opts))
             mark = {"pen": None, "symbol": sym, "symbolSize": 9, "symbolBrush": c, "symbolPen": "k"}
+            # a mark only where its curve has a value: a type whose coefficients are all 0 has
+            # none (and a scatter of NaN alone makes pyqtgraph's bounds warn 'All-NaN slice')
             if ft.v05 < 0 and np.isfinite(ft.v05):
                 x = np.array([float(ft.v05)])
-                marks["fv"].append((f"V0.5 {name}", x, curves.force_velocity(ft, x, 1.0), skey, mark))
+                y = np.asarray(curves.force_velocity(ft, x, 1.0), float)
+                if np.isfinite(y).all():
+                    marks["fv"].append((f"V0.5 {name}", x, y, skey, mark))
             if ft.f05 > 0 and np.isfinite(ft.f05):
                 x = np.array([float(ft.f05)])
-                marks["af"].append((f"f0.5 {name}", x, curves.activation_frequency_pps(ft, x, L_af),
-                                    skey, mark))
+                y = np.asarray(curves.activation_frequency_pps(ft, x, L_af), float)
+                if np.isfinite(y).all():
+                    marks["af"].append((f"f0.5 {name}", x, y, skey, mark))
         for key, pool in self.pools.items():
             pool.show(specs[key])
         for key, pool in self.mark_pools.items():
