@@ -220,3 +220,15 @@ def test_next_fiber_commits_the_coefficient_to_the_type_it_was_typed_for(qtbot, 
     QApplication.processEvents()
     assert first.cY == 0.123 and second.cY == old
     assert m.fiber() is second
+
+
+def test_headers_that_refusals_quote_are_shown_whole(qtbot, win):
+    """Each column is at least as wide as its header ('S (PCSA/units)', the
+    name refusals use), the names column wide enough for a muscle's name."""
+    h = win.table.horizontalHeader()
+    assert h.sectionSize(0) >= 170
+    for c in range(1, win.model.columnCount()):
+        assert h.sectionSize(c) >= h.sectionSizeHint(c), win.model.headerData(c, Qt.Horizontal)
+    win.act_add.trigger()                      # a reset of the table keeps them
+    for c in range(1, win.model.columnCount()):
+        assert h.sectionSize(c) >= h.sectionSizeHint(c)

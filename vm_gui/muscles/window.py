@@ -97,7 +97,8 @@ class MusclesWindow(FileActions, EditActions, DocumentWindow):
         self.table.verticalHeader().setDefaultSectionSize(24)
         self.table.setWordWrap(False)
         self.table.horizontalHeader().setMinimumSectionSize(60)
-        self.model.modelReset.connect(lambda: self.table.setColumnWidth(0, 170))
+        self.model.modelReset.connect(self._size_columns)
+        self._size_columns()
         self.model.modelReset.connect(self._selection_hooks)
 
         from .params import FiberTypeParamsPanel
@@ -262,6 +263,14 @@ class MusclesWindow(FileActions, EditActions, DocumentWindow):
                 tb.addAction(a)
 
     # -------------------------------------------------------------- state
+    def _size_columns(self):
+        """The name column wide enough for names; every other column at least
+        as wide as its header ('S (PCSA/units)' is what refusals call it)."""
+        h = self.table.horizontalHeader()
+        self.table.setColumnWidth(0, 170)
+        for c in range(1, self.model.columnCount()):
+            self.table.setColumnWidth(c, max(h.defaultSectionSize(), h.sectionSizeHint(c)))
+
     def _update_labels(self):
         ftp = self.mdb.fiber_type_db.path or self.mdb.fiber_type_path or "(none)"
         shown = self.mdb.fiber_type_path or ftp
