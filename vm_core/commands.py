@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import copy
 
-from .fibertypes import (FIELD_LABELS, FIELD_UNITS, GENERAL_UNITS, FiberType, FiberTypeDatabase)
+from .fibertypes import (FIELD_LABELS, FIELD_UNITS, GENERAL_LABELS, GENERAL_UNITS, FiberType,
+                         FiberTypeDatabase)
 from .naming import unique_name
 from .muscles import (MUSCLE_LABELS, MUSCLE_UNITS, OUTPUTS, RECRUITMENT, Muscle, MuscleDatabase)
 
@@ -207,15 +208,13 @@ class SetGeneralParameter(Command):
     def __init__(self, db: FiberTypeDatabase, attr: str, value):
         super().__init__(db)
         self.attr, self.value = attr, value
-        self.label = f"Set {attr} to {_fmt(value, GENERAL_UNITS.get(attr, ''))}"
+        self.label = f"Set {GENERAL_LABELS.get(attr, attr)} to {_fmt(value, GENERAL_UNITS.get(attr, ''))}"
 
     def _do(self):
         self.db.general.set(self.attr, self.value)
 
     def _relabel(self):
-        from .fibertypes import GENERAL_DESCRIPTIONS
-        what = GENERAL_DESCRIPTIONS.get(self.attr, self.attr)
-        self.label = (f"Set {what} ({self.attr}) to "
+        self.label = (f"Set {GENERAL_LABELS.get(self.attr, self.attr)} to "
                       f"{_fmt(getattr(self.db.general, self.attr), GENERAL_UNITS.get(self.attr, ''))}")
 
 

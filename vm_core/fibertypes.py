@@ -105,6 +105,18 @@ GENERAL_ORIGINAL = {a: o for a, o, *_ in GENERAL_FIELDS}
 GENERAL_UNITS = {a: u for a, _o, u, *_ in GENERAL_FIELDS}
 GENERAL_DESCRIPTIONS = {a: d for a, _o, _u, d, _x in GENERAL_FIELDS}
 
+
+def _general_label(attr: str, description: str) -> str:
+    """'PE1 rest length (of Lmax)' of Lr1 -> 'PE1 rest length (Lr1)'; the
+    parameters with a plain name keep it alone ('Specific tension')."""
+    what = description.split(" (")[0]
+    what = what[:1].upper() + what[1:]
+    return what if attr in ("sarcomere_length", "specific_tension", "viscosity") else f"{what} ({attr})"
+
+
+#: Label shown to users (the apps' rows and form fields, the undo list).
+GENERAL_LABELS = {a: _general_label(a, d) for a, d in GENERAL_DESCRIPTIONS.items()}
+
 TIME_CONSTANTS = ("Tf1", "Tf2", "Tf3", "Tf4")
 F05_SCALES = ("time-constants", "time-constants-and-v05", "none")
 

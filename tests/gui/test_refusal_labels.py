@@ -67,6 +67,10 @@ def test_general_parameters_are_named_by_their_rows_not_attributes(qtbot, make_f
     # a rule's refusal too: specific tension must be > 0
     type_into(qtbot, gw.table, m.index(m.row_of("specific_tension"), m.VALUE), "-2")
     assert "Specific tension = '-2' refused: must be > 0" in _status(w)
+    # and the undo list names an accepted edit by the same label
+    row = m.row_of("Lr1")
+    type_into(qtbot, gw.table, m.index(row, m.VALUE), "1.2")
+    assert w.undo_stack.text(w.undo_stack.count() - 1) == f"Set {m.data(m.index(row, 0))} to 1.2 Lmax"
 
 
 def test_sarcomere_length_is_named_by_its_field_label(qtbot, make_ft_window):

@@ -14,17 +14,13 @@ from __future__ import annotations
 import re
 
 from vm_core.errors import ValidationError
-from vm_core.fibertypes import GENERAL_DESCRIPTIONS
+from vm_core.fibertypes import GENERAL_LABELS
 
 
 def general_label(attr: str) -> str:
-    """The label of general parameter *attr* in every window of both apps:
-    'Specific tension', 'PE1 rest length (Lr1)'."""
-    if attr == "comments":
-        return "Comments"
-    desc = GENERAL_DESCRIPTIONS.get(attr, attr).split(" (")[0]
-    text = desc[0].upper() + desc[1:]
-    return text if attr in ("sarcomere_length", "specific_tension", "viscosity") else f"{text} ({attr})"
+    """The label of general parameter *attr* in every window of both apps
+    (the core's GENERAL_LABELS): 'Specific tension', 'PE1 rest length (Lr1)'."""
+    return "Comments" if attr == "comments" else GENERAL_LABELS.get(attr, attr)
 
 
 def _pattern(template: str) -> re.Pattern:
