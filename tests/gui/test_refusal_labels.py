@@ -236,3 +236,12 @@ def test_headers_that_refusals_quote_are_shown_whole(qtbot, win):
     win.act_add.trigger()                      # a reset of the table keeps them
     for c in range(1, win.model.columnCount()):
         assert h.sectionSize(c) >= h.sectionSizeHint(c)
+
+
+def test_distribution_counts_units_in_whole_numbers(qtbot, win):
+    d = _distribution(qtbot, win)
+    n = sum(d.muscle.allocation(f).n_units for f in d.fiber_types())
+    ticks = d.plot.getPlotItem().getAxis("bottom").tickValues(0.3, n + 0.7, 600)
+    values = [v for _spacing, vs in ticks for v in vs]
+    assert values and all(float(v).is_integer() for v in values), values
+    d.close()

@@ -365,3 +365,6 @@ class ManualDistributionDialog(QDialog):
             what = "type threshold" if self.mdb.recruitment == "natural-continuous" else "threshold"
             self.legend.addItem(sc, f"{what} ({RECRUITMENT[self.mdb.recruitment][0]})")
         self.plot.getPlotItem().getAxis("right").setStyle(showValues=thr is not None)
+        # motor units are counted: whole-number ticks, about a dozen at most
+        step = max(1, -(-len(order) // 12))
+        self.plot.getPlotItem().getAxis("bottom").setTickSpacing(step, step)
