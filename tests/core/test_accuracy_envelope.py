@@ -128,7 +128,9 @@ def inputs(case: Case):
     u = _piecewise(t, act[0], act[1:]) if act else np.zeros(n)
     fr = case.frequency
     f = _piecewise(t, fr[0], fr[1:]) if fr else np.zeros(n)
-    return t, lmt / 100.0, np.clip(u, 0.0, 1.0), f
+    # (the sums of ramps leave round-off below 0 where a frequency returns to 0,
+    # which the core refuses)
+    return t, lmt / 100.0, np.clip(u, 0.0, 1.0), np.clip(f, 0.0, None)
 
 
 SLACK = 1e-4        # F0: the tendon is slack below this force ...
@@ -136,13 +138,10 @@ TAUT = 1e-2         # ... and taut again above this one
 
 
 def slack_impact(force_f0) -> bool:
-    """True when the tendon goes slack and is then caught up again.
-
-    Known open failure of the fast mode (issue 9, README "Accuracy"): the
-    fascicle moves freely while the tendon is slack and hits it again; the impact's timing is chaotic in the length error, and the fast
-    mode can miss the reference by more than 1e-3 F0 there. Such examples are
-    counted but not held to the limit by the draws; the ones found are kept
-    below as strict xfail cases, so a fix shows up as a failure to update."""
+    """True when the tendon goes slack and is then caught up again: the
+    fascicle flies free while the tendon is slack and hits it again, and the
+    error the flight collects becomes force at once (the hardest case for the
+    fast mode's step control; reported with every failure)."""
     slack = np.flatnonzero(force_f0 < SLACK)
     return slack.size > 0 and bool(np.any(force_f0[slack[0]:] > TAUT))
 
@@ -234,9 +233,8 @@ def test_fast_mode_within_1e3_F0_of_reference(strategy, data):
     t, fast, ref = run_both(case, strategy)
     err = np.abs(fast - ref)
     k = int(np.argmax(err))
-    note(f"max |fast - reference| = {err[k]:.3g} F0 at t = {t[k]:.4g} s")
-    if slack_impact(ref) and not _LONG:
-        return      # the known open failure (see slack_impact): finite and >= 0 checked above
+    note(f"max |fast - reference| = {err[k]:.3g} F0 at t = {t[k]:.4g} s; "
+         f"slack tendon caught up: {slack_impact(ref)}")
     assert err[k] <= TOL, f"{strategy}: {err[k]:.3g} F0 at t = {t[k]:.4g} s for {case!r}"
 
 
@@ -287,25 +285,40 @@ def test_reference_mode_succeeds_on_a_tiny_stiff_muscle():
     assert err <= TOL, f"{err:.3g} F0 at t = {at:.4g} s"
 
 
-# ---- the known open failure (slack tendon caught up again), pinned ---------------
+# ---- slack tendons caught up again (impacts), kept as plain regressions ------
 
-SLACK_IMPACT_CASES = {
-    # found by the default profile: 3.0e-2 F0 at t = 0.212 s
-    "natural-continuous": Case(
-        db=shipped.HUMAN, types={"F": (1.0, 10)}, mass=17.409051508778134, L0=50.0,
-        tendon_ratio=0.01, lmax=1.5935136295737629, Ur=0.45926264501826275, dt=0.001,
-        duration=0.46537772784289355,
-        length={"kind": "sine", "center": 38.36458685946386, "amplitude": 7.864586859463865,
-                "hz": 4.047341694775663, "t_on": 1.0727991680221122e-92},
-        activation=[0.4292712716469961], frequency=[]),
-}
+def _impact_nc():
+    """Natural Continuous, L0 50 cm, L0T 1 % of L0: the fascicle flies free
+    for tens of ms between impacts on the tendon (spikes of up to 3.5 F0 within
+    one sample). The fast mode missed the spikes by 3.0e-2 F0 while its (L, V)
+    error estimate saw only length errors, at the tolerance of a taut tendon."""
+    return Case(db=shipped.HUMAN, types={"F": (1.0, 10)}, mass=17.409051508778134, L0=50.0,
+                tendon_ratio=0.01, lmax=1.5935136295737629, Ur=0.45926264501826275, dt=0.001,
+                duration=0.46537772784289355,
+                length={"kind": "sine", "center": 38.36458685946386,
+                        "amplitude": 7.864586859463865, "hz": 4.047341694775663, "t_on": 0.0},
+                activation=[0.4292712716469961], frequency=[])
 
 
-@pytest.mark.parametrize("strategy", list(SLACK_IMPACT_CASES))
-@pytest.mark.xfail(strict=True, reason="issue 9 open: the fast mode misses a slack tendon's impact "
-                   "by more than 1e-3 F0 (see slack_impact); remove when fixed")
-def test_slack_tendon_impact_within_1e3_F0(strategy):
-    case = SLACK_IMPACT_CASES[strategy]
-    t, fast, ref = run_both(case, strategy)
+def _impact_yield():
+    """Brown & Cheng, human SS (with yield) and F, L0T 1 % of L0, a sine from
+    0.057 s under a held activation: the velocity jumps at every impact, and
+    yield (which follows |V|) advanced with the velocity frozen over a step
+    was 3.95e-3 F0 off at the next impact."""
+    return Case(db=shipped.HUMAN, types={"SS": (0.8285886166630146, 4), "F": (0.17141138333698525, 2)},
+                mass=47.51720669670544, L0=14.270939471428226, tendon_ratio=0.010003793815232935,
+                lmax=1.1906210371057635, Ur=0.9329044672687911, dt=0.001,
+                duration=0.31059237306745824,
+                length={"kind": "sine", "center": 10.301499801579734,
+                        "amplitude": 1.4712983446115222, "hz": 6.174866857849004,
+                        "t_on": 0.057128283208143976},
+                activation=[0.729293959919996], frequency=[])
+
+
+@pytest.mark.parametrize("make, strategy", [(_impact_nc, "natural-continuous"),
+                                            (_impact_yield, "natural-discrete-bc")])
+def test_slack_tendon_impacts_within_1e3_F0(make, strategy):
+    t, fast, ref = run_both(make(), strategy)
     assert slack_impact(ref)
-    assert float(np.max(np.abs(fast - ref))) <= TOL
+    err = np.abs(fast - ref)
+    assert float(np.max(err)) <= TOL, f"{np.max(err):.3g} F0 at t = {t[np.argmax(err)]:.4g} s"

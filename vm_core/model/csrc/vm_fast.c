@@ -8,7 +8,11 @@
  * (L, V) solve (linear in time and in L). The stiff (L, V) pair is then
  * advanced by an L-stable SDIRK2 with Newton on the 2x2 system, with
  * substeps where its error estimate asks for them. Recruitment thresholds,
- * the rise/fall switch and the sag switch are located within a step. */
+ * the rise/fall switch and the sag switch are located within a step.
+ * Where the tendon goes slack (a free flight of the fascicle that ends in an
+ * impact on the taut tendon) the (L, V) error is held to a tighter tolerance
+ * that also counts velocity errors, and an impact refines the steps after
+ * it further (a flight regime, VM_SLACK_SG). */
 #include <string.h>
 #include "vm_internal.h"
 
@@ -195,25 +199,52 @@ static void fl_update(const vm_model *m, double L, double Lc, double dLc, double
     }
 }
 
-/* ---- stage 2: yield per fiber type (SPEC 4, depends on V only): the units
- * advance with its value at the middle of the interval, the new Af takes the
- * new value ---- */
-static void yield_advance(const vm_model *m, double V, double tau, double *y, double *A)
+/* ---- stage 2: yield per fiber type (SPEC 4, depends on V only) ----
+ * Y is kept synchronous with (L, V): the (L, V) solve advances it along its
+ * own substeps (yield_along), where V moves fastest (an impact, a lift-off).
+ * For the unit interval (tau1 before the current time, tau2 after it) the
+ * units advance with Y at the interval's middle; the new Af takes Y at its
+ * end, both from the current Y and its target at the current V. The cache
+ * gets Y at the middle, dY/dt at the end and Y at the end. */
+VM_INLINE double yield_target(const double *tp, double V)
 {
-    const int nt = m->nt;
+    return 1.0 - tp[VM_T_CY] * (1.0 - exp(-fabs(V) / tp[VM_T_VY]));
+}
+
+static void yield_prepare(const vm_model *m, double V, double tau1, double tau2,
+                          const double *y, double *A)
+{
+    const int nt = m->nt, oyn = (VM_UNIT_OFF + 2) * nt + 4 * m->nu;
     int i;
     for (i = 0; i < nt; i++) {
         const double *tp = m->TP + i * VM_NTP;
         if (tp[VM_T_HASYIELD] > 0.5) {
-            double yo = y[3 + i];
-            double yt = 1.0 - tp[VM_T_CY] * (1.0 - exp(-fabs(V) / tp[VM_T_VY]));
-            double yn = yt + (yo - yt) * exp(-tau / tp[VM_T_TY]);
-            y[3 + i] = yn;
-            A[2 * nt + i] = 0.5 * (yo + yn);
-            A[3 * nt + i] = (yt - yn) / tp[VM_T_TY];     /* dY/dt at the new state */
+            double yo = y[3 + i], yt = yield_target(tp, V), iT = 1.0 / tp[VM_T_TY];
+            double ym = yt + (yo - yt) * exp(-0.5 * (tau2 - tau1) * iT);
+            double yn = yt + (yo - yt) * exp(-tau2 * iT);
+            A[2 * nt + i] = ym;
+            A[3 * nt + i] = (yt - yn) * iT;     /* dY/dt at the new state */
+            A[oyn + i] = yn;
         } else {
             A[2 * nt + i] = 1.0;
             A[3 * nt + i] = 0.0;
+            A[oyn + i] = 1.0;
+        }
+    }
+}
+
+/* Y over one (L, V) substep of length hh from Ya: Y' = (Yt(V) - Y)/TY with
+ * the target linear in time between its values at the substep's ends
+ * (exact for that), V from va to vb */
+static void yield_along(const vm_model *m, double hh, double va, double vb, double *Yw)
+{
+    int i;
+    for (i = 0; i < m->nt; i++) {
+        const double *tp = m->TP + i * VM_NTP;
+        if (tp[VM_T_HASYIELD] > 0.5) {
+            double ta = yield_target(tp, va), tb = yield_target(tp, vb);
+            double T = tp[VM_T_TY], sT = (tb - ta) / hh * T;
+            Yw[i] = (Yw[i] - (ta - sT)) * exp(-hh / T) + tb - sT;
         }
     }
 }
@@ -237,7 +268,7 @@ static void units_pass(const vm_model *m, double tau1, double tau2, double L, do
                        int use_cache, double Lref, double tx)
 {
     const int strat = m->strat, nt = m->nt, nu = m->nu, base = 3 + nt;
-    const int off = VM_UNIT_OFF * nt;
+    const int off = VM_UNIT_OFF * nt, oyn = (VM_UNIT_OFF + 2) * nt + 4 * nu;
     const int bc = strat == VM_S_BC, fes = strat == VM_S_FES, nc = strat == VM_S_NC;
     const double tau = tau1 + tau2, dl = L - Lref;
     const double *uthr = m->uthr;
@@ -255,7 +286,7 @@ static void units_pass(const vm_model *m, double tau1, double tau2, double L, do
     tc.nf_t = 1.0; tc.inv_t = 1.0; tc.fmin = 0.0;
     for (i = 0; i < 2 * nt; i++) { A[i] = 0.0; dA[i] = 0.0; C[i] = 0.0; dC[i] = 0.0; }
     fl_update(m, L, Lc, dLc, A);
-    yield_advance(m, V, tau, y, A);
+    yield_prepare(m, V, tau1, tau2, y, A);
     /* Natural Continuous: Ueff' = (U - Ueff)/T_U exactly over the two pieces */
     if (nc) {
         double TU;
@@ -282,7 +313,7 @@ static void units_pass(const vm_model *m, double tau1, double tau2, double L, do
             hs = tp[VM_T_HASSAG] > 0.5;
             hy = tp[VM_T_HASYIELD] > 0.5;
             Ya = A[2 * nt + i];
-            Yn = hy ? y[3 + i] : 1.0;
+            Yn = A[oyn + i];
             tc.tfr = tp[VM_T_TF1] * Lc * Lc;
             tc.tf2 = tp[VM_T_TF2];
             tc.tf3 = tp[VM_T_TF3] / Lc;
@@ -429,7 +460,7 @@ static void units_pass(const vm_model *m, double tau1, double tau2, double L, do
             tp = m->TP + i * VM_NTP;
             hs = tp[VM_T_HASSAG] > 0.5;
             hy = tp[VM_T_HASYIELD] > 0.5;
-            Yn = hy ? y[3 + i] : 1.0;
+            Yn = A[oyn + i];
             dY = A[3 * nt + i];
             tc.tfr = tp[VM_T_TF1] * Lc * Lc;
             tc.tf2 = tp[VM_T_TF2];
@@ -599,25 +630,38 @@ static void lv_stage(const vm_model *m, double h, double gam, double L0s, double
     *dfo = dfse;
 }
 
+/* error estimates of one (L, V) solve (F0) */
+typedef struct {
+    double len;     /* tendon stiffness (at least kmin) x the embedded L error h |V2 - V1| */
+    double vel;     /* the taut tendon's stiffness x VM_LV_HORIZON x the embedded V error
+                       h |a2 - a1|: what a velocity error becomes once a free flight
+                       (tendon slack) ends on the tendon again */
+    double sg;      /* the least tendon stiffness seen, as a fraction of cT L0 / L0T */
+} lv_err;
+
 /* (L, V) over h by nlv SDIRK2 substeps from (*L, *V), *a the acceleration at
- * the start (the first stage's predictor; updated to the end's). Returns the
- * error estimate (F0): tendon stiffness (at least kmin) x the embedded L error
- * h |V2 - V1|. */
-static double lv_sdirk(const vm_model *m, double h, int nlv, double *Lp, double *Vp,
-                       double *ap, double lmt0, double lmt1, double Lref, const double *A,
-                       const double *dA, const double *C, const double *dC, int fes)
+ * the start (the first stage's predictor; updated to the end's); *err its
+ * error estimates (maxima over the substeps) */
+static void lv_sdirk(const vm_model *m, double h, int nlv, double *Lp, double *Vp,
+                     double *ap, double lmt0, double lmt1, double Lref, const double *A,
+                     const double *dA, const double *C, const double *dC, int fes,
+                     const double *Y0, double *Yw, lv_err *err)
 {
     const double g = VM_GAMMA, hh = h / nlv, hg = hh * g;
-    const double ktaut = VM_LV_KREL * m->G[VM_G_CT] * m->G[VM_G_L0] / m->G[VM_G_L0T];
+    const double kfull = m->G[VM_G_CT] * m->G[VM_G_L0] / m->G[VM_G_L0T];
+    const double ktaut = VM_LV_KREL * kfull;
     const double kmin = ktaut > VM_LV_KMIN ? ktaut : VM_LV_KMIN;
-    double Ln = *Lp, Vn = *Vp, an = *ap, est = 0.0;
+    double Ln = *Lp, Vn = *Vp, an = *ap, el = 0.0, ev = 0.0, d0, kleast;
     int sub;
+    vm_tendon(m->G, lmt0, Ln, &d0);
+    kleast = fabs(d0);
+    memcpy(Yw, Y0, sizeof(double) * (size_t)m->nt);
     for (sub = 0; sub < nlv; sub++) {
         double la = lmt0 + (lmt1 - lmt0) * (sub + g) / nlv;
         double lb = lmt0 + (lmt1 - lmt0) * (sub + 1.0) / nlv;
         double ta = (sub + g) * hh - 0.5 * h;
         double tb = (sub + 1.0) * hh - 0.5 * h;
-        double L1, V1, a1, d1, L2, V2, a2, d2, kL, kV, e, k;
+        double L1, V1, a1, d1, L2, V2, a2, d2, kL, kV, e, f, k;
         lv_stage(m, hh, g, Ln, Vn, 0.0, 0.0, la, ta, Ln + hg * Vn, Vn + hg * an, Lref,
                  A, dA, C, dC, fes, &L1, &V1, &a1, &d1);
         kL = hh * (1.0 - g) * V1;
@@ -626,12 +670,18 @@ static double lv_sdirk(const vm_model *m, double h, int nlv, double *Lp, double 
                  Lref, A, dA, C, dC, fes, &L2, &V2, &a2, &d2);
         k = fabs(d1);
         if (fabs(d2) > k) k = fabs(d2);
+        if (fabs(d1) < kleast) kleast = fabs(d1);
+        if (fabs(d2) < kleast) kleast = fabs(d2);
         if (kmin > k) k = kmin;
         e = k * hh * fabs(V2 - V1);
-        if (!(e >= 0.0) || !isfinite(L2) || !isfinite(V2))
-            est = HUGE_VAL;    /* Newton diverged (a NaN estimate): substeps */
-        else if (e > est)
-            est = e;
+        f = ktaut * VM_LV_HORIZON * hh * fabs(a2 - a1);
+        if (!(e >= 0.0 && f >= 0.0) || !isfinite(L2) || !isfinite(V2))
+            el = ev = HUGE_VAL;    /* Newton diverged (a NaN estimate): substeps */
+        else {
+            if (e > el) el = e;
+            if (f > ev) ev = f;
+        }
+        yield_along(m, hh, Vn, V2, Yw);
         Ln = L2;
         Vn = V2;
         an = a2;
@@ -639,7 +689,26 @@ static double lv_sdirk(const vm_model *m, double h, int nlv, double *Lp, double 
     *Lp = Ln;
     *Vp = Vn;
     *ap = an;
-    return est;
+    err->len = el;
+    err->vel = ev;
+    err->sg = kleast / kfull;
+}
+
+/* The error that the substeps control and its tolerance: the L estimate;
+ * in a flight regime (the tendon slack within the step or within the last
+ * VM_FLIGHT_HOLD s: a free flight of the fascicle, the impact that ends it,
+ * the next flight) also the V one, against the tighter tolerance of a
+ * flight: the error that a flight collects over its many steps, and the
+ * velocity error it starts with, become force at once when it ends on the
+ * taut tendon */
+VM_INLINE double lv_error(const lv_err *e, int flight, double *tol)
+{
+    if (flight || e->sg < VM_SLACK_SG) {
+        *tol = VM_LV_TOL_SLACK;
+        return e->vel > e->len ? e->vel : e->len;
+    }
+    *tol = VM_LV_TOL;
+    return e->len;
 }
 
 /* One internal step of length h, inputs linear from (lmt0, u0, f0) to
@@ -649,11 +718,13 @@ static double lv_sdirk(const vm_model *m, double h, int nlv, double *Lp, double 
  * middle. Returns the (L, V) error estimate of the step in one piece. */
 static double fast_step(const vm_model *m, double h, double lmt0, double lmt1, double u0,
                         double u1, double f0, double f1, double *y, double *A, double *dA,
-                        double *C, double *dC, double *plan)
+                        double *C, double *dC, double *Yw, double *plan)
 {
     const double uh = 0.5 * (u0 + u1), fh = 0.5 * (f0 + f1);
     const int fes = m->strat == VM_S_FES;
-    double Lref, Ln, Vn, a, est, est1;
+    double Lref, Ln, Vn, a, est, est1, tol;
+    const int flight = plan[8] > 0.0;
+    lv_err err;
     if (plan[4] < 0.5) {
         units_pass(m, 0.0, 0.5 * h, y[0], y[1], u0, u0, uh, f0 + 0.25 * (f1 - f0), fh, y,
                    A, dA, C, dC, 0, y[0], 0.0);
@@ -669,22 +740,28 @@ static double fast_step(const vm_model *m, double h, double lmt0, double lmt1, d
     plan[6] = uh;
     plan[7] = fh;
     Ln = y[0]; Vn = y[1]; a = plan[2];
-    est = lv_sdirk(m, h, 1, &Ln, &Vn, &a, lmt0, lmt1, Lref, A, dA, C, dC, fes);
-    est1 = est;
+    lv_sdirk(m, h, 1, &Ln, &Vn, &a, lmt0, lmt1, Lref, A, dA, C, dC, fes, y + 3, Yw, &err);
+    est = lv_error(&err, flight, &tol);
+    est1 = err.len;
     {
         /* substeps while the estimate (of the substeps themselves: the stiffness
          * may change within the step, a slack tendon caught up) exceeds the
          * tolerance; the error of one substep scales as its length squared */
         int nlv = 1;
-        while (est > VM_LV_TOL && nlv < VM_LV_MAXSUB) {
-            double r = ceil(nlv * sqrt(est / VM_LV_TOL));
+        while (est > tol && nlv < VM_LV_MAXSUB) {
+            double r = ceil(nlv * sqrt(est / tol));
             int nl = r < VM_LV_MAXSUB ? (int)r : VM_LV_MAXSUB;   /* (a NaN: the limit) */
             nlv = nl < 2 * nlv ? 2 * nlv : nl;
             if (nlv > VM_LV_MAXSUB) nlv = VM_LV_MAXSUB;
             Ln = y[0]; Vn = y[1]; a = plan[2];
-            est = lv_sdirk(m, h, nlv, &Ln, &Vn, &a, lmt0, lmt1, Lref, A, dA, C, dC, fes);
+            lv_sdirk(m, h, nlv, &Ln, &Vn, &a, lmt0, lmt1, Lref, A, dA, C, dC, fes, y + 3, Yw,
+                     &err);
+            est = lv_error(&err, flight, &tol);
         }
     }
+    /* the flight regime's time left */
+    if (err.sg < VM_SLACK_SG) plan[8] = VM_FLIGHT_HOLD;
+    else if (plan[8] > 0.0) plan[8] = plan[8] > h ? plan[8] - h : 0.0;
     if (!(isfinite(Ln) && isfinite(Vn) && isfinite(a))) {
         /* Newton diverged even on the finest substeps (inputs far outside
          * SPEC 1.5's envelope): (L, V) held over this step, so that the
@@ -692,9 +769,11 @@ static double fast_step(const vm_model *m, double h, double lmt0, double lmt1, d
         Ln = y[0];
         Vn = y[1];
         a = 0.0;
+        memcpy(Yw, y + 3, sizeof(double) * (size_t)m->nt);
     }
     y[0] = Ln;
     y[1] = Vn;
+    memcpy(y + 3, Yw, sizeof(double) * (size_t)m->nt);
     plan[2] = a;
     return est1;
 }
@@ -712,6 +791,10 @@ static int plan_interval(const vm_model *m, double dt, double l0, double l1, dou
     if (rl > 0.0) {
         hk = hmax / VM_REFINE_F;
         rl -= dt;
+    }
+    if (plan[9] > 0.0) {
+        hk = hmax / VM_IMPACT_F;
+        plan[9] -= dt;
     }
     r = ceil(dt / hk - 1e-9);
     if (m->strat == VM_S_FES && f1 != f0) {
@@ -733,7 +816,7 @@ static int plan_interval(const vm_model *m, double dt, double l0, double l1, dou
 double vm_fast_advance(const vm_model *m, double dt, double lmt0, double lmt1,
                        double u0, double u1, double f0, double f1, double *y,
                        double hmax, double *A, double *dA, double *C, double *dC,
-                       double *plan)
+                       double *Yw, double *plan)
 {
     int ns = plan_interval(m, dt, lmt0, lmt1, f0, f1, hmax, plan), s;
     double d;
@@ -742,10 +825,13 @@ double vm_fast_advance(const vm_model *m, double dt, double lmt0, double lmt1,
         double est = fast_step(m, dt / ns, lmt0 + w0 * (lmt1 - lmt0),
                                lmt0 + w1 * (lmt1 - lmt0), u0 + w0 * (u1 - u0),
                                u0 + w1 * (u1 - u0), f0 + w0 * (f1 - f0),
-                               f0 + w1 * (f1 - f0), y, A, dA, C, dC, plan);
+                               f0 + w1 * (f1 - f0), y, A, dA, C, dC, Yw, plan);
         /* fast (L, V) dynamics (an impact on a taut tendon, ringing): the next
          * intervals refined as after a velocity jump */
-        if (est > VM_EST_REFINE && plan[1] < VM_REFINE_T) plan[1] = VM_REFINE_T;
+        if (est > VM_EST_REFINE) {
+            if (plan[8] > 0.0) plan[9] = VM_REFINE_T;
+            else if (plan[1] < VM_REFINE_T) plan[1] = VM_REFINE_T;
+        }
     }
     return vm_tendon(m->G, lmt1, y[0], &d);
 }

@@ -32,6 +32,19 @@
 #define VM_LV_TOL 2e-4       /* F0: (L, V) step error estimate above this -> substeps */
 #define VM_LV_MAXSUB 128     /* substep limit (the substeps are redone, more of them,
                                 while their own estimate stays above VM_LV_TOL) */
+#define VM_LV_TOL_SLACK 2e-6 /* F0: ... in a flight regime (see VM_SLACK_SG): the error a
+                                free flight of the fascicle collects over its many steps,
+                                and the velocity error it starts with, become force at
+                                once when the flight ends on the taut tendon (an impact) */
+#define VM_SLACK_SG 0.01     /* the tendon is slack where its stiffness is below this
+                                fraction of the taut stiffness cT L0 / L0T */
+#define VM_FLIGHT_HOLD 0.1   /* s: a flight regime lasts this long after the tendon was
+                                last seen slack (the impact, the next flight) */
+#define VM_LV_HORIZON 1e-2   /* s: in a flight regime the (L, V) estimate also counts
+                                the embedded velocity error times this (what it becomes
+                                in L over a flight) times VM_LV_KREL's stiffness */
+#define VM_IMPACT_F 32.0     /* a step with a large estimate in a flight regime (an
+                                impact) refines the next VM_REFINE_T at hmax / this */
 #define VM_EST_REFINE 1e-3   /* F0: a step whose one-piece estimate exceeds this (a slack
                                 tendon caught up, an impact) opens a refinement window
                                 as a velocity jump does */
@@ -65,6 +78,7 @@ struct vm_sim {
     double plan[VM_PLAN_SIZE];
     double *A;                  /* vm_cache_size: the Af cache */
     double *dA, *C, *dC;        /* 2 nt each: scratch of one step */
+    double *Yw;                 /* nt: Y along the (L, V) substeps */
     double last[3];             /* previous inputs: lmt (cm), u, f */
 };
 
@@ -72,7 +86,7 @@ struct vm_sim {
 double vm_fast_advance(const vm_model *m, double dt, double lmt0, double lmt1,
                        double u0, double u1, double f0, double f1, double *y,
                        double hmax, double *A, double *dA, double *C, double *dC,
-                       double *plan);
+                       double *Yw, double *plan);
 
 /* ---- SPEC 4 pieces ---- */
 

@@ -97,9 +97,10 @@ extern "C" {
  *   y[0] L (L0)   y[1] V (L0/s)   y[2] Ueff (natural continuous; else 0)
  *   y[3 + i]                  Y of fiber type i (i < nt)
  *   y[3 + nt + 4 j + 0..3]    f_int, f_eff, S, Leff of unit j (j < nu)
- * In the fast scheme the unit entries (and Y, Ueff) live half a step behind
- * (L, V) once a step has been taken (staggered splitting); the integrator
- * bookkeeping below says where.
+ * In the fast scheme the unit entries (and Ueff) live half a step behind
+ * (L, V) once a step has been taken (staggered splitting; Y is advanced
+ * with (L, V) and stays synchronous); the integrator bookkeeping below says
+ * where.
  *
  * ---- integrator bookkeeping of the fast scheme (double[VM_PLAN_SIZE]) ----
  *   [0] input velocity of the last interval (cm/s)  [1] refinement time left
@@ -107,16 +108,19 @@ extern "C" {
  *   [4] 1 once the unit filters are staggered and the cache is filled, else 0
  *   [5] time from the unit filters to the end of the last step
  *   [6], [7] activation and frequency at the unit filters' time
+ *   [8] flight regime time left (s; the tendon was slack within VM_FLIGHT_HOLD)
+ *   [9] impact refinement time left (s)
  * All zeros = a fresh state (unit filters synchronous with L, V).
  *
  * ---- the Af cache / work array (double[vm_cache_size]) ----
  *   [0, 2nt) per-type force coefficients, [2nt, 3nt) Y at the middle of the
  *   unit interval, [3nt, 4nt) dY/dt, [4nt, 5nt) the L of the last FL
  *   evaluation, [5nt, 6nt) FL there, then 4 per unit: Af, 1 - Af, dAf/dL,
- *   dAf/dt, then 2 per fiber type: FL and dFL/dL.
+ *   dAf/dt, then 2 per fiber type: FL and dFL/dL, then Y at the end of the
+ *   unit interval per fiber type.
  * Restoring y, plan and cache continues a run bit for bit.
  */
-#define VM_PLAN_SIZE 8
+#define VM_PLAN_SIZE 10
 
 /* ---- error codes ---- */
 #define VM_OK          0
@@ -143,7 +147,7 @@ int vm_model_strategy(const vm_model *m);
 double vm_model_f0(const vm_model *m);            /* N */
 
 int vm_state_size(const vm_model *m);             /* 3 + nt + 4 nu */
-int vm_cache_size(const vm_model *m);             /* (6 + 2) nt + 4 nu */
+int vm_cache_size(const vm_model *m);             /* (6 + 3) nt + 4 nu */
 
 /* SPEC 4 pieces usable on their own */
 double vm_tendon_force(const vm_model *m, double lmt_cm, double L);   /* Fse, F0 */
