@@ -315,8 +315,23 @@ def _impact_yield():
                 activation=[0.729293959919996], frequency=[])
 
 
+def _fresh_step():
+    """Natural Discrete, mass 0.1 g on a 43 cm fascicle, activation stepped to
+    0.86 within the first sample: a fresh state's first step advances the
+    unit filters with (L, V) frozen at its start (first order); one 1 ms step
+    there left the light fascicle 1.3e-3 F0 off when the tendon was caught
+    up, 20 ms later."""
+    c = Case(db=shipped.HUMAN, types={"S": (1.0, 10)}, mass=0.1, L0=43.0642201775568,
+             tendon_ratio=0.01, lmax=1.7951066402989593, Ur=0.30245546279075186, dt=1e-3,
+             duration=0.2)
+    c.length = dict(kind="hold", center=45.9397126728922)
+    c.activation = [0.0, (5.960464477539063e-08, 0.0, 0.8647734611818096)]
+    return c
+
+
 @pytest.mark.parametrize("make, strategy", [(_impact_nc, "natural-continuous"),
-                                            (_impact_yield, "natural-discrete-bc")])
+                                            (_impact_yield, "natural-discrete-bc"),
+                                            (_fresh_step, "natural-discrete")])
 def test_slack_tendon_impacts_within_1e3_F0(make, strategy):
     t, fast, ref = run_both(make(), strategy)
     assert slack_impact(ref)

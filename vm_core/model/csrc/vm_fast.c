@@ -780,8 +780,10 @@ static double fast_step(const vm_model *m, double h, double lmt0, double lmt1, d
 
 /* Number of internal steps for one input interval: hmax, or hmax /
  * VM_REFINE_F for VM_REFINE_T after a jump of the input velocity (or a step
- * with a large error estimate, see vm_fast_advance); FES: also short enough
- * that f / f0.5 changes by at most VM_FES_DFENV in each step */
+ * with a large error estimate, see vm_fast_advance; an impact in a flight
+ * regime: hmax / VM_IMPACT_F); VM_FRESH_STEPS for a fresh state's first
+ * interval; FES: also short enough that f / f0.5 changes by at most
+ * VM_FES_DFENV in each step */
 static int plan_interval(const vm_model *m, double dt, double l0, double l1, double f0,
                          double f1, double hmax, double *plan)
 {
@@ -807,6 +809,10 @@ static int plan_interval(const vm_model *m, double dt, double l0, double l1, dou
         rf = ceil(fabs(f1 - f0) * ifmax / VM_FES_DFENV - 1e-9);
         if (rf > r) r = rf;
     }
+    /* a fresh state (unit filters synchronous with L, V): its first step
+     * advances the units over half a step with (L, V) frozen at the start,
+     * first order, so the first interval is cut shorter */
+    if (plan[4] < 0.5 && r < VM_FRESH_STEPS) r = VM_FRESH_STEPS;
     ns = r < 1.0 ? 1 : (r < VM_MAX_STEPS ? (int)r : VM_MAX_STEPS);
     plan[0] = sl;
     plan[1] = rl;

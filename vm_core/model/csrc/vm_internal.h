@@ -45,6 +45,8 @@
                                 in L over a flight) times VM_LV_KREL's stiffness */
 #define VM_IMPACT_F 32.0     /* a step with a large estimate in a flight regime (an
                                 impact) refines the next VM_REFINE_T at hmax / this */
+#define VM_FRESH_STEPS 8.0   /* a fresh state's first input interval is taken in at
+                                least this many steps */
 #define VM_EST_REFINE 1e-3   /* F0: a step whose one-piece estimate exceeds this (a slack
                                 tendon caught up, an impact) opens a refinement window
                                 as a velocity jump does */
