@@ -233,18 +233,36 @@ static void yield_prepare(const vm_model *m, double V, double tau1, double tau2,
     }
 }
 
-/* Y over one (L, V) substep of length hh from Ya: Y' = (Yt(V) - Y)/TY with
- * the target linear in time between its values at the substep's ends
- * (exact for that), V from va to vb */
-static void yield_along(const vm_model *m, double hh, double va, double vb, double *Yw)
+/* Y along the (L, V) substeps of length hh (SPEC 4: Y' = (Yt(V) - Y)/TY),
+ * the target linear in time between its values at each substep's ends
+ * (exact for that). Yw[0, nt): Y; Yw[nt, 2nt): the target at the current
+ * V; Yw[2nt, 3nt): exp(-hh/TY). yield_start fills them for V, yield_along
+ * advances over one substep ending at velocity vb. */
+static void yield_start(const vm_model *m, double hh, double V, const double *Y0, double *Yw)
 {
+    const int nt = m->nt;
     int i;
-    for (i = 0; i < m->nt; i++) {
+    for (i = 0; i < nt; i++) {
+        const double *tp = m->TP + i * VM_NTP;
+        Yw[i] = Y0[i];
+        if (tp[VM_T_HASYIELD] > 0.5) {
+            Yw[nt + i] = yield_target(tp, V);
+            Yw[2 * nt + i] = exp(-hh / tp[VM_T_TY]);
+        }
+    }
+}
+
+static void yield_along(const vm_model *m, double hh, double vb, double *Yw)
+{
+    const int nt = m->nt;
+    int i;
+    for (i = 0; i < nt; i++) {
         const double *tp = m->TP + i * VM_NTP;
         if (tp[VM_T_HASYIELD] > 0.5) {
-            double ta = yield_target(tp, va), tb = yield_target(tp, vb);
-            double T = tp[VM_T_TY], sT = (tb - ta) / hh * T;
-            Yw[i] = (Yw[i] - (ta - sT)) * exp(-hh / T) + tb - sT;
+            double ta = Yw[nt + i], tb = yield_target(tp, vb);
+            double sT = (tb - ta) / hh * tp[VM_T_TY];
+            Yw[i] = (Yw[i] - (ta - sT)) * Yw[2 * nt + i] + tb - sT;
+            Yw[nt + i] = tb;
         }
     }
 }
@@ -651,11 +669,9 @@ static void lv_sdirk(const vm_model *m, double h, int nlv, double *Lp, double *V
     const double kfull = m->G[VM_G_CT] * m->G[VM_G_L0] / m->G[VM_G_L0T];
     const double ktaut = VM_LV_KREL * kfull;
     const double kmin = ktaut > VM_LV_KMIN ? ktaut : VM_LV_KMIN;
-    double Ln = *Lp, Vn = *Vp, an = *ap, el = 0.0, ev = 0.0, d0, kleast;
+    double Ln = *Lp, Vn = *Vp, an = *ap, el = 0.0, ev = 0.0, kleast = HUGE_VAL;
     int sub;
-    vm_tendon(m->G, lmt0, Ln, &d0);
-    kleast = fabs(d0);
-    memcpy(Yw, Y0, sizeof(double) * (size_t)m->nt);
+    yield_start(m, hh, Vn, Y0, Yw);
     for (sub = 0; sub < nlv; sub++) {
         double la = lmt0 + (lmt1 - lmt0) * (sub + g) / nlv;
         double lb = lmt0 + (lmt1 - lmt0) * (sub + 1.0) / nlv;
@@ -681,7 +697,7 @@ static void lv_sdirk(const vm_model *m, double h, int nlv, double *Lp, double *V
             if (e > el) el = e;
             if (f > ev) ev = f;
         }
-        yield_along(m, hh, Vn, V2, Yw);
+        yield_along(m, hh, V2, Yw);
         Ln = L2;
         Vn = V2;
         an = a2;

@@ -32,7 +32,7 @@
 #define VM_LV_TOL 2e-4       /* F0: (L, V) step error estimate above this -> substeps */
 #define VM_LV_MAXSUB 128     /* substep limit (the substeps are redone, more of them,
                                 while their own estimate stays above VM_LV_TOL) */
-#define VM_LV_TOL_SLACK 2e-6 /* F0: ... in a flight regime (see VM_SLACK_SG): the error a
+#define VM_LV_TOL_SLACK 2e-5 /* F0: ... in a flight regime (see VM_SLACK_SG): the error a
                                 free flight of the fascicle collects over its many steps,
                                 and the velocity error it starts with, become force at
                                 once when the flight ends on the taut tendon (an impact) */
@@ -80,7 +80,7 @@ struct vm_sim {
     double plan[VM_PLAN_SIZE];
     double *A;                  /* vm_cache_size: the Af cache */
     double *dA, *C, *dC;        /* 2 nt each: scratch of one step */
-    double *Yw;                 /* nt: Y along the (L, V) substeps */
+    double *Yw;                 /* 3 nt: Y along the (L, V) substeps (yield_start) */
     double last[3];             /* previous inputs: lmt (cm), u, f */
 };
 

@@ -21,7 +21,7 @@ vm_sim *vm_sim_new(const vm_model *m, double hmax)
     s->hmax = hmax;
     s->y = (double *)calloc((size_t)vm_state_size(m), sizeof(double));
     s->A = (double *)calloc((size_t)vm_cache_size(m), sizeof(double));
-    s->dA = (double *)calloc((size_t)(7 * nt), sizeof(double));
+    s->dA = (double *)calloc((size_t)(9 * nt), sizeof(double));
     if (!s->y || !s->A || !s->dA) {
         vm_sim_free(s);
         return NULL;
