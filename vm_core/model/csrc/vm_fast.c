@@ -710,21 +710,18 @@ static void lv_sdirk(const vm_model *m, double h, int nlv, double *Lp, double *V
     err->sg = kleast / kfull;
 }
 
-/* The error that the substeps control and its tolerance: the L estimate;
- * in a flight regime (the tendon slack within the step or within the last
+/* The error that the substeps control and its tolerance: the larger of the
+ * L and the V estimates (a velocity error of the fascicle, ringing on a taut
+ * tendon or set free at a lift-off, becomes a length error in a flight); in
+ * a flight regime (the tendon slack within the step or within the last
  * VM_FLIGHT_HOLD s: a free flight of the fascicle, the impact that ends it,
- * the next flight) also the V one, against the tighter tolerance of a
- * flight: the error that a flight collects over its many steps, and the
- * velocity error it starts with, become force at once when it ends on the
- * taut tendon */
+ * the next flight) against the tighter tolerance of a flight: the error that
+ * a flight collects over its many steps becomes force at once when it ends on
+ * the taut tendon */
 VM_INLINE double lv_error(const lv_err *e, int flight, double *tol)
 {
-    if (flight || e->sg < VM_SLACK_SG) {
-        *tol = VM_LV_TOL_SLACK;
-        return e->vel > e->len ? e->vel : e->len;
-    }
-    *tol = VM_LV_TOL;
-    return e->len;
+    *tol = (flight || e->sg < VM_SLACK_SG) ? VM_LV_TOL_SLACK : VM_LV_TOL;
+    return e->vel > e->len ? e->vel : e->len;
 }
 
 /* One internal step of length h, inputs linear from (lmt0, u0, f0) to

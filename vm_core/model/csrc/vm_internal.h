@@ -40,9 +40,9 @@
                                 fraction of the taut stiffness cT L0 / L0T */
 #define VM_FLIGHT_HOLD 0.1   /* s: a flight regime lasts this long after the tendon was
                                 last seen slack (the impact, the next flight) */
-#define VM_LV_HORIZON 1e-2   /* s: in a flight regime the (L, V) estimate also counts
-                                the embedded velocity error times this (what it becomes
-                                in L over a flight) times VM_LV_KREL's stiffness */
+#define VM_LV_HORIZON 1e-2   /* s: the (L, V) estimate also counts the embedded velocity
+                                error times this (what it becomes in L over a flight)
+                                times VM_LV_KREL's stiffness */
 #define VM_IMPACT_F 32.0     /* a step with a large estimate in a flight regime (an
                                 impact) refines the next VM_REFINE_T at hmax / this */
 #define VM_FRESH_STEPS 8.0   /* a fresh state's first input interval is taken in at
