@@ -287,6 +287,30 @@ def test_reference_mode_succeeds_on_a_tiny_stiff_muscle():
     assert err <= TOL, f"{err:.3g} F0 at t = {at:.4g} s"
 
 
+def test_reference_mode_keeps_bdf_on_a_large_model(monkeypatch):
+    """205 states (2 types x 25 units), L0 1.3 cm, activation step at t = 0,
+    0.5 ms rows: scipy's BDF needs ~2.9e5 right-hand side calls per simulated
+    second here, over the small-model cap of 1e5; LSODA, the small models'
+    fallback, factors a dense Jacobian (O(n^3): a 68-unit muscle of the long
+    profile took over 20 min that way, BDF 10 s). From 200 states on BDF
+    keeps the piece (model.REFERENCE_CHAIN): no LSODA piece, same accuracy."""
+    import scipy.integrate
+    used = []
+    solve_ivp = scipy.integrate.solve_ivp
+
+    def spy(fun, t_span, y0, method="RK45", **kw):
+        used.append(method)
+        return solve_ivp(fun, t_span, y0, method=method, **kw)
+    monkeypatch.setattr(scipy.integrate, "solve_ivp", spy)
+    c = Case(db=shipped.FELINE, types={"F": (0.64, 25), "S": (0.36, 25)}, mass=0.992, L0=1.325,
+             tendon_ratio=0.458, lmax=1.441, Ur=0.212, dt=5e-4, duration=0.15)
+    c.length = dict(kind="sine", center=1.632, amplitude=0.0118, hz=8.0, t_on=0.0)
+    c.activation = [0.0, (1e-6, 0.0, 0.447)]
+    err, at = max_error(c, "natural-discrete")
+    assert set(used) == {"BDF"}, used
+    assert err <= TOL, f"{err:.3g} F0 at t = {at:.4g} s"
+
+
 # ---- the known open failure (slack tendon caught up again), pinned ---------------
 
 SLACK_IMPACT_CASES = {

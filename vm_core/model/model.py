@@ -310,8 +310,9 @@ class Model:
         more than about twice the rise one (short fascicles: Tf1 L^2 against
         Tf3 / L) Newton diverges at every step size and BDF ends with
         "Required step size is less than spacing between numbers". A piece
-        the method cannot finish within its effort cap is redone with LSODA,
-        then Radau (``REFERENCE_CHAIN``), all with the analytic Jacobian."""
+        the method cannot finish within its effort cap is redone with the
+        next solver of ``REFERENCE_CHAIN`` (small models: LSODA, then Radau;
+        large ones: Radau, then LSODA), all with the analytic Jacobian."""
         from scipy.integrate import solve_ivp
         from scipy.sparse import csc_matrix
         km = self._km
@@ -360,7 +361,7 @@ class Model:
             d = min(1e-12 * max(1.0, abs(a), abs(b)), 0.25 * span)
             lo_hi[0], lo_hi[1] = a + d, b - d
             sol = None
-            for method, rate in REFERENCE_CHAIN(self.method):
+            for method, rate in REFERENCE_CHAIN(self.method, ny):
                 calls[0] = 0
                 calls[1] = int(20000 + rate * span)
                 calls[2] = method != "LSODA"
@@ -390,15 +391,32 @@ class Model:
 
 SWITCH_MERGE = 1e-9     # s: input switches closer than this are one restart
 SPARSE_JAC_MIN = 64     # state size from which the reference mode's Jacobian is sparse
+LSODA_MAX_STATES = 200  # state size from which LSODA (dense LU) is the last fallback
 
 
-def REFERENCE_CHAIN(method):
+def REFERENCE_CHAIN(method, n_states=0):
     """The solvers tried on one piece, each with its effort cap (right-hand side
-    calls per simulated second, plus 20000): the chosen method (1e5), then LSODA (its
-    BDF finishes in 1/30 of the calls where scipy's BDF crawls through a stiff,
-    barely damped mass-tendon mode: L0 0.5 cm, L0T 1 % of L0), then Radau."""
-    rates = {"LSODA": 1e6, "Radau": 3e6}
-    first = (method, 1e5)
+    calls per simulated second, plus 20000).
+
+    Small models (fewer than LSODA_MAX_STATES states): the chosen method
+    (1e5), then LSODA (1e6: its BDF finishes in 1/30 of the calls where
+    scipy's BDF crawls through a stiff, barely damped mass-tendon mode: L0
+    0.5 cm, L0T 1 % of L0), then Radau (3e6).
+
+    Large models: LSODA takes only a dense Jacobian, and its dense LU grows
+    as n^3 (per factorization 0.5 ms at 126 states, 8 ms at 246, 136 ms at
+    606), where the sparse LU of BDF and Radau stays O(n). There the chosen
+    method gets 3e6 calls per second, then Radau (3e6, sparse), then LSODA
+    (1e6) last: pieces of 68- and 103-unit muscles where BDF needs 1.8-1.9e5
+    calls per second went to LSODA at the small models' cap and took over
+    20 min; BDF finishes them in 8-10 s, within 1e-8 F0 of a BDF run at 10x
+    tighter tolerances."""
+    if n_states < LSODA_MAX_STATES:
+        rates = {"LSODA": 1e6, "Radau": 3e6}
+        first = (method, 1e5)
+    else:
+        rates = {"Radau": 3e6, "LSODA": 1e6}
+        first = (method, 3e6)
     return [first] + [(m, r) for m, r in rates.items() if m != method]
 
 
