@@ -66,7 +66,8 @@ class Model:
     ``mode`` is 'fast' (the C kernel's fixed-step scheme, default) or
     'reference' (scipy BDF on the C kernel's full right-hand side with its
     analytic Jacobian, tight tolerances, restarted at every input switch;
-    Radau where BDF cannot finish a piece; ``method="Radau"`` also works).
+    LSODA or Radau where BDF cannot finish a piece, see ``REFERENCE_CHAIN``;
+    ``method="Radau"`` also works).
     """
 
     def __init__(self, spec: ModelSpec, initial="equilibrium", mode="fast",
