@@ -128,7 +128,8 @@ def inputs(case: Case):
     u = _piecewise(t, act[0], act[1:]) if act else np.zeros(n)
     fr = case.frequency
     f = _piecewise(t, fr[0], fr[1:]) if fr else np.zeros(n)
-    # (the sums of steps leave round-off such as -2e-111 pps, refused as < 0)
+    # (overlapping events can sum below 0, e.g. -27 pps, and steps leave round-off
+    # such as -2e-111 pps: the core refuses < 0, clipped like the activation)
     return t, lmt / 100.0, np.clip(u, 0.0, 1.0), np.clip(f, 0.0, None)
 
 
