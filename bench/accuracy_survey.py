@@ -17,8 +17,11 @@ Resumable: the examples come in streams (strategy, chunk) of --chunk examples
 drawn with seed --seed + 1000 * chunk + strategy index; the streams are
 interleaved (chunk 0 of every strategy, then chunk 1, ...) over -j worker
 processes. Stop it at any time (Ctrl-C, kill); run the same command again and
-every stream re-draws its examples (same seed, same sequence), skips the ones
-already in the file and runs the rest. A different --seed gives new examples.
+every unfinished stream re-draws its examples (same seed, same sequence),
+skips the ones already in the file and runs the rest (a finished stream
+leaves a "stream_done" line; a case drawn twice in a stream is run once, so
+a strategy can end with a few examples fewer than -n). A different --seed
+gives new examples, in the same file or another.
 At the end (and with --summary) it prints per strategy: examples, how many
 are over 1e-3 F0, the max, and the count over 1e-3 among slack-impact
 examples and among the others.
@@ -131,6 +134,9 @@ def run_stream(job):
         with open(out, "a") as fh:        # one line per example, flushed at once
             fh.write(json.dumps(rec) + "\n")
     stream()
+    with open(out, "a") as fh:       # the stream is complete (its duplicates skipped)
+        fh.write(json.dumps(dict(stream_done=strategy, chunk=chunk, seed=seed,
+                                 drawn=counter[0])) + "\n")
     return strategy, chunk, counter[0]
 
 
@@ -146,6 +152,10 @@ def load(out):
                     except ValueError:     # a line cut by a kill: ignored (its example reruns)
                         pass
     return recs
+
+
+def examples(recs):
+    return [r for r in recs if "case" in r]
 
 
 def summary(recs, strategies):
@@ -188,9 +198,11 @@ def main(argv=None):
     p.add_argument("--summary", action="store_true", help="print the table of --out and exit")
     a = p.parse_args(argv)
     if a.summary:
-        print(summary(load(a.out), a.strategies))
+        print(summary(examples(load(a.out)), a.strategies))
         return 0
     recs = load(a.out)
+    complete = {(r["stream_done"], r["chunk"], r["seed"]) for r in recs if "stream_done" in r}
+    recs = examples(recs)
     jobs = []
     nchunks = -(-a.examples // a.chunk)
     for c in range(nchunks):
@@ -201,7 +213,7 @@ def main(argv=None):
             seed = a.seed + 1000 * c + i
             done = [r["case"] for r in recs
                     if r["strategy"] == s and r.get("seed") == seed and r.get("chunk") == c]
-            if len(done) < n:
+            if len(done) < n and (s, c, seed) not in complete:
                 jobs.append((s, c, n, seed, a.max_units, a.out, done, a.cpu_limit, a.nice))
     print(f"{len(jobs)} streams to run ({len(recs)} examples already in {a.out})", flush=True)
     t0 = time.time()
@@ -215,7 +227,7 @@ def main(argv=None):
         pool.terminate()
         print("stopped: run the same command again to resume")
     pool.join()
-    print(summary(load(a.out), a.strategies))
+    print(summary(examples(load(a.out)), a.strategies))
     return 0
 
 
