@@ -109,7 +109,8 @@ extern "C" {
  *   [5] time from the unit filters to the end of the last step
  *   [6], [7] activation and frequency at the unit filters' time
  *   [8] flight regime time left (s; the tendon was slack within VM_FLIGHT_HOLD)
- *   [9] impact refinement time left (s)
+ *   [9] impact refinement time left (s)  [10] the impact refinement's factor
+ *   (halved each input interval after the window)
  * All zeros = a fresh state (unit filters synchronous with L, V).
  *
  * ---- the Af cache / work array (double[vm_cache_size]) ----
@@ -120,7 +121,7 @@ extern "C" {
  *   unit interval per fiber type.
  * Restoring y, plan and cache continues a run bit for bit.
  */
-#define VM_PLAN_SIZE 10
+#define VM_PLAN_SIZE 11
 
 /* ---- error codes ---- */
 #define VM_OK          0
