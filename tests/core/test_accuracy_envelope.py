@@ -361,3 +361,28 @@ def test_slack_tendon_impacts_within_1e3_F0(make, strategy):
     assert slack_impact(ref)
     err = np.abs(fast - ref)
     assert float(np.max(err)) <= TOL, f"{np.max(err):.3g} F0 at t = {t[np.argmax(err)]:.4g} s"
+
+
+# ---- the open defect (issue 9), pinned: found by the long survey ------------
+
+def _long_flight_bc():
+    """Brown & Cheng, 74 units, a 1.4 g fascicle of 17 cm, L0T 1 % of L0,
+    shortened at 3.7 L0/s from 7 ms under a held activation: the fascicle
+    flies free for 120 ms, accelerating, and hits the tendon at 0.127 s. The
+    fast mode's length is 2.5e-6 L0 off there: 5.6e-3 F0 (4.9e-2 before the
+    step grew back by halves after an impact window)."""
+    return Case(db=shipped.HUMAN, types={"F": (0.43636735379378655, 44), "S": (0.2311105151327963, 4),
+                                         "SS": (0.3325221310734172, 26)},
+                mass=1.3792194715580388, L0=17.197909771130437, tendon_ratio=0.01,
+                lmax=1.4650410096007531, Ur=0.5032077662250812, dt=0.001, duration=0.135,
+                length={"kind": "ramp", "start": 20.341282495145073, "end": 13.20005736766451,
+                        "speed": 64.31960848947143, "t_on": 0.0069101678834307964},
+                activation=[0.8389741524877541], frequency=[])
+
+
+@pytest.mark.xfail(strict=True, reason="issue 9 open: a long accelerating flight on a slack "
+                   "tendon collects more length error than the impact allows (README Accuracy)")
+def test_long_flight_impact_within_1e3_F0():
+    t, fast, ref = run_both(_long_flight_bc(), "natural-discrete-bc")
+    assert slack_impact(ref)
+    assert float(np.max(np.abs(fast - ref))) <= TOL
