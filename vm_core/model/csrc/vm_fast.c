@@ -218,6 +218,39 @@ static void yield_advance(const vm_model *m, double V, double tau, double *y, do
     }
 }
 
+/* Af = 1 - exp(-x^nf) of every unit (SPEC 4) from the argument x = U[4j]
+ * and the exponent nf = U[4j + 1] (x <= 0: Af = 0), as af_from_x computes it:
+ * U[4j..] = Af, 1 - Af, nf x^nf, x^nf (ln x - 1). One transcendental function
+ * per loop, so that the units' calls overlap (log -> exp -> exp of one unit
+ * in series wait on each other) */
+static void af_pass(double *U, int nu)
+{
+    int j;
+    for (j = 0; j < nu; j++)       /* ln x (kept in U[4j + 3]) */
+        if (U[4 * j] > 0.0) U[4 * j + 3] = log(U[4 * j]);
+    for (j = 0; j < nu; j++)       /* q = x^nf = exp(nf ln x) (U[4j + 2]) */
+        if (U[4 * j] > 0.0) {
+            double arg = U[4 * j + 1] * U[4 * j + 3];
+            if (arg > VM_EXP_MAX) arg = VM_EXP_MAX;
+            U[4 * j + 2] = exp(arg);
+        }
+    for (j = 0; j < nu; j++) {     /* 1 - Af = exp(-q) */
+        double *u = U + 4 * j;
+        if (u[0] > 0.0) {
+            double nf = u[1], q = u[2], lz = u[3], om = exp(-q);
+            u[0] = 1.0 - om;
+            u[1] = om;
+            u[2] = q * nf;
+            u[3] = q * (lz - 1.0);
+        } else {
+            u[0] = 0.0;
+            u[1] = 1.0;
+            u[2] = 0.0;
+            u[3] = 0.0;
+        }
+    }
+}
+
 /* ---- the unit side of one step (one pass over the units) ----
  * 1. Advance Y, Ueff and every unit's filters over tau = tau1 + tau2 with
  *    (L, V) frozen, the activation linear ua -> uk over tau1 (up to the
@@ -400,24 +433,8 @@ static void units_pass(const vm_model *m, double tau1, double tau2, double L, do
             A[ku + 1] = tc.nf_t;
         }
     }
-    /* ---- 2. Af = 1 - exp(-x^nf): A[ku..] = Af, 1 - Af, nf x^nf, x^nf (ln x - 1) ---- */
-    for (j = 0; j < nu; j++) {
-        const int ku = off + 4 * j;
-        double x = A[ku];
-        if (x > 0.0) {
-            double nfu = A[ku + 1], om, q, lz;
-            double af = af_from_x(x, nfu, &om, &q, &lz);
-            A[ku] = af;
-            A[ku + 1] = om;
-            A[ku + 2] = q * nfu;
-            A[ku + 3] = q * (lz - 1.0);
-        } else {
-            A[ku] = 0.0;
-            A[ku + 1] = 1.0;
-            A[ku + 2] = 0.0;
-            A[ku + 3] = 0.0;
-        }
-    }
+    /* ---- 2. Af = 1 - exp(-x^nf) of the new state ---- */
+    af_pass(A + off, nu);
     /* ---- 3. rates of the unit states, the cache and the aggregates ---- */
     icur = -1;
     for (j = 0; j < nu; j++) {
