@@ -115,7 +115,18 @@ VM_INLINE double unit_af(int bc, double fe, double Su, double Yu, double leff,
 typedef struct {
     const double *tp;
     double tfr, tf2, tf3, tf4, nf_t, inv_t, fmin;
+    int hs, hy;               /* the type has sag, yield */
+    double Ya, Yn;            /* Y over the interval (its middle), at its end */
+    double iTS, eS, aS1, aS2; /* sag: 1/TS, exp(-tau/TS), its two targets */
+    double eL;                /* effective length: 2 tau/TL */
+    double fenv_a, fenv_n;    /* FES: f/f0.5 over the interval, at its end */
 } type_consts;
+
+/* what one unit pass advances the units over, the same for every unit */
+typedef struct {
+    int bc, fes, use_cache, same;     /* same: tau1 == tau2 */
+    double tau1, tau2, tau, ua, uk, ub, su1, su2, L, Lc, dl, tx, f_adv, f_new;
+} pass_in;
 
 /* A natural strategy's unit (f_int, f_eff) over one piece of linear
  * activation ua -> ub of length tau: the envelope target linear in time, its
@@ -251,6 +262,223 @@ static void af_pass(double *U, int nu)
     }
 }
 
+/* the per-type constants of fiber type i for one unit pass */
+static void type_setup(const vm_model *m, int i, const pass_in *p, const double *y,
+                       const double *A, type_consts *tc)
+{
+    const double *tp = m->TP + i * VM_NTP;
+    const double Lc = p->Lc;
+    double dn;
+    tc->tp = tp;
+    tc->hs = tp[VM_T_HASSAG] > 0.5;
+    tc->hy = tp[VM_T_HASYIELD] > 0.5;
+    tc->Ya = A[2 * m->nt + i];
+    tc->Yn = tc->hy ? y[3 + i] : 1.0;
+    tc->tfr = tp[VM_T_TF1] * Lc * Lc;
+    tc->tf2 = tp[VM_T_TF2];
+    tc->tf3 = tp[VM_T_TF3] / Lc;
+    tc->tf4 = tp[VM_T_TF4] / Lc;
+    tc->nf_t = vm_type_nf(tp, Lc, &dn);
+    tc->inv_t = 1.0 / (tp[VM_T_AF] * tc->nf_t);
+    tc->iTS = tc->hs ? 1.0 / tp[VM_T_TS] : 0.0;
+    tc->eS = tc->hs ? exp(-p->tau * tc->iTS) : 1.0;
+    tc->aS1 = tp[VM_T_AS1];
+    tc->aS2 = tp[VM_T_AS2];
+    tc->eL = 2.0 * p->tau / tp[VM_T_TL];
+    tc->fmin = tp[VM_T_FMIN];
+    tc->fenv_a = tc->fenv_n = 0.0;
+    if (p->fes) {
+        tc->fenv_a = p->f_adv / tp[VM_T_F05];
+        if (tc->fenv_a < 0.0) tc->fenv_a = 0.0;
+        tc->fenv_n = p->f_new / tp[VM_T_F05];
+        if (tc->fenv_n < 0.0) tc->fenv_n = 0.0;
+    }
+}
+
+#define VM_RUN 32     /* units advanced together (consecutive, of one fiber type) */
+enum { VM_U_REST, VM_U_PLAIN, VM_U_OTHER };
+
+/* One unit's (f_int, f_eff) over the interval in the general case: a FES
+ * unit, a threshold crossing (advance_piece), a branch change within a piece
+ * (cascade_m). triseT, tfall: as advance_run finds them (not FES); *om: 1 - Af
+ * (for the effective length), updated where Af is re-evaluated. */
+static void advance_unit(const vm_model *m, const pass_in *p, const type_consts *tc, int j,
+                         double *fi, double *fe, double Su, double leff, double triseT,
+                         double tfall, double *om)
+{
+    const double *tp = tc->tp, thr = m->uthr[j], kk = m->ukk[j];
+    const double ua = p->ua, uk = p->uk, ub = p->ub, Lc = p->Lc;
+    decay dk = {0.0, 0.0, 1.0};
+    if (p->fes) {
+        /* the target is U itself; the rise time constant at the frequency
+         * (the fall branch's Af is 1 while U > 0 within a piece) */
+        double trT = tc->tfr + tc->tf2 * tc->fenv_a, tfT;
+        if (p->tau1 > 0.0) {
+            tfT = (tp[VM_T_TF3] + ((ua > 0.0 || uk > 0.0) ? tp[VM_T_TF4] : 0.0)) / Lc;
+            cascade_m(fi, fe, ua, p->su1, trT, tfT, p->tau1, &dk);
+        }
+        if (!p->same) dk.T = 0.0;
+        tfT = (tp[VM_T_TF3] + ((uk > 0.0 || ub > 0.0) ? tp[VM_T_TF4] : 0.0)) / Lc;
+        cascade_m(fi, fe, uk, p->su2, trT, tfT, p->tau2, &dk);
+    } else if (thr >= 1.0 || ((ua >= thr) == (uk >= thr) && (uk >= thr) == (ub >= thr))) {
+        /* no threshold crossing: advance_piece's cascades directly */
+        const int on = thr < 1.0 && uk >= thr;
+        const double trs = on ? triseT : tc->tfr;
+        if (p->tau1 > 0.0)
+            cascade_m(fi, fe, on ? tc->fmin + kk * (ua - thr) : 0.0, on ? kk * p->su1 : 0.0,
+                      trs, tfall, p->tau1, &dk);
+        if (!p->same) dk.T = 0.0;
+        cascade_m(fi, fe, on ? tc->fmin + kk * (uk - thr) : 0.0, on ? kk * p->su2 : 0.0,
+                  trs, tfall, p->tau2, &dk);
+    } else {
+        if (p->tau1 > 0.0)
+            advance_piece(p->bc, fi, fe, Su, tc->Ya, leff, ua, uk, p->su1, p->tau1, thr, kk,
+                          tc, triseT, tfall, &dk, om);
+        if (!p->same) dk.T = 0.0;
+        advance_piece(p->bc, fi, fe, Su, tc->Ya, leff, uk, ub, p->su2, p->tau2, thr, kk, tc,
+                      triseT, tfall, &dk, om);
+    }
+}
+
+/* Stage 3: the n units j0.. (one fiber type) over the interval (SPEC 4 "rise
+ * and fall", sag, effective length), and the argument of each one's new Af.
+ * In steps over all n units, so that the units' divisions and exponentials
+ * overlap: the common unit stays on one branch of the cascade and needs one
+ * exp(-tau/T) (two when tau1 != tau2); the others go through advance_unit. */
+static void advance_run(const vm_model *m, const pass_in *p, const type_consts *tc,
+                        int j0, int n, double *y, double *A)
+{
+    const int nt = m->nt, base = 3 + nt + 4 * j0, off = VM_UNIT_OFF * nt + 4 * j0;
+    const double *uthr = m->uthr + j0, *ukk = m->ukk + j0, *tp = tc->tp;
+    const double ua = p->ua, uk = p->uk, ub = p->ub, tau1 = p->tau1, tau2 = p->tau2;
+    const int bc = p->bc, two = tau1 > 0.0, reuse = two && p->same;
+    double fi[VM_RUN], fe[VM_RUN], om[VM_RUN], trs[VM_RUN], tfa[VM_RUN], T[VM_RUN];
+    double x1[VM_RUN], x2[VM_RUN], a1[VM_RUN], a2[VM_RUN];
+    int cls[VM_RUN], r;
+    /* a. the class of each unit; for the common one its time constants, the
+     * branch it starts on and the decay exponents tau/T */
+    for (r = 0; r < n; r++) {
+        const int k = base + 4 * r, ku = off + 4 * r;
+        const double fint = y[k], feff = y[k + 1], thr = uthr[r];
+        double af, Tt;
+        fi[r] = fint;
+        fe[r] = feff;
+        om[r] = 1.0;
+        trs[r] = tfa[r] = 0.0;
+        cls[r] = VM_U_OTHER;
+        if (p->fes) continue;
+        if (fint == 0.0 && feff == 0.0
+            && (thr >= 1.0 || (ua < thr && uk < thr && ub < thr))) {
+            /* at rest and not recruited over the interval: stays 0 */
+            fi[r] = 0.0;
+            fe[r] = 0.0;
+            cls[r] = VM_U_REST;
+            continue;
+        }
+        if (p->use_cache) {
+            /* Af from the cache: linear in time and in L */
+            double rate = A[ku + 3] * p->tx;
+            af = A[ku] + rate;
+            om[r] = A[ku + 1] - rate;
+            if (!bc) af += A[ku + 2] * p->dl;
+        } else {
+            af = unit_af(bc, feff, tc->hs ? y[k + 2] : 1.0, tc->Ya, bc ? y[k + 3] : 1.0, tp,
+                         tc->nf_t, tc->inv_t, &om[r]);
+        }
+        tfa[r] = tc->tf3 + tc->tf4 * af;
+        /* the rise time constant frozen over the interval, at its middle */
+        trs[r] = (uk >= thr && thr < 1.0) ? tc->tfr + tc->tf2 * (tc->fmin + ukk[r] * (uk - thr))
+                                          : tc->tfr;
+        if (!(thr >= 1.0 || ((ua >= thr) == (uk >= thr) && (uk >= thr) == (ub >= thr))))
+            continue;     /* a threshold crossing */
+        Tt = fint - feff >= 0.0 ? trs[r] : tfa[r];
+        if (Tt < VM_TF_MIN) Tt = VM_TF_MIN;
+        T[r] = Tt;
+        x1[r] = tau1 / Tt;
+        x2[r] = tau2 / Tt;
+        cls[r] = VM_U_PLAIN;
+    }
+    /* b. the decays exp(-tau/T) */
+    for (r = 0; r < n; r++) {
+        if (cls[r] != VM_U_PLAIN) continue;
+        a1[r] = two ? exp(-x1[r]) : 1.0;
+        a2[r] = reuse ? a1[r] : exp(-x2[r]);
+    }
+    /* c. the cascades on the branch the unit starts on (the envelope target
+     * linear in time in each piece); a unit whose f_int - f_eff changes sign
+     * within a piece is left to d. */
+    for (r = 0; r < n; r++) {
+        const double thr = uthr[r], kk = ukk[r];
+        double fir = fi[r], fer = fe[r];
+        int rise, on;
+        if (cls[r] != VM_U_PLAIN) continue;
+        rise = fir - fer >= 0.0;
+        on = thr < 1.0 && uk >= thr;
+        if (two) {
+            cascade_a(&fir, &fer, on ? tc->fmin + kk * (ua - thr) : 0.0,
+                      on ? kk * p->su1 : 0.0, T[r], tau1, x1[r], a1[r]);
+            if ((fir - fer >= 0.0) != rise) { cls[r] = VM_U_OTHER; continue; }
+        }
+        cascade_a(&fir, &fer, on ? tc->fmin + kk * (uk - thr) : 0.0, on ? kk * p->su2 : 0.0,
+                  T[r], tau2, x2[r], a2[r]);
+        if ((fir - fer >= 0.0) != rise) { cls[r] = VM_U_OTHER; continue; }
+        fi[r] = fir;
+        fe[r] = fer;
+    }
+    /* d. the others, from the state at the start */
+    for (r = 0; r < n; r++) {
+        const int k = base + 4 * r;
+        if (cls[r] != VM_U_OTHER) continue;
+        advance_unit(m, p, tc, j0 + r, &fi[r], &fe[r], tc->hs ? y[k + 2] : 1.0,
+                     bc ? y[k + 3] : 1.0, trs[r], tfa[r], &om[r]);
+    }
+    /* e. sag, effective length, the argument of the new Af */
+    for (r = 0; r < n; r++) {
+        const int k = base + 4 * r, ku = off + 4 * r;
+        const double feff = y[k + 1], fer = fe[r];
+        double S = y[k + 2], Su, fa;
+        y[k] = fi[r];
+        y[k + 1] = fer;
+        /* sag (SPEC 4): the target switches where f_eff crosses 0.1 */
+        if (tc->hs) {
+            int on = p->fes ? tc->fenv_a > VM_SAG_SWITCH : feff >= VM_SAG_SWITCH;
+            double aSx = on ? tc->aS2 : tc->aS1;
+            if (!p->fes && on != (fer >= VM_SAG_SWITCH)) {
+                double ts = p->tau * (VM_SAG_SWITCH - feff) / (fer - feff);
+                S = aSx + (S - aSx) * exp(-ts * tc->iTS);
+                aSx = on ? tc->aS1 : tc->aS2;
+                S = aSx + (S - aSx) * exp(-(p->tau - ts) * tc->iTS);
+            } else {
+                S = aSx + (S - aSx) * tc->eS;
+            }
+            y[k + 2] = S;
+        }
+        /* effective length (Brown & Cheng): Leff' = (L - Leff)^3/(TL (1 - Af)),
+         * exact for frozen L and Af */
+        if (bc) {
+            double e = p->L - y[k + 3];
+            y[k + 3] = p->L - e / sqrt(1.0 + e * e * tc->eL
+                                          / (om[r] > VM_U_OFF ? om[r] : VM_U_OFF));
+        }
+        /* the argument of the new state's Af (Af itself in af_pass) */
+        Su = tc->hs ? S : 1.0;
+        fa = p->fes ? tc->fenv_n : fer;
+        if (fa <= 0.0 || Su <= 0.0 || tc->Yn <= 0.0) {
+            A[ku] = 0.0;     /* Af = 0 and all its derivatives vanish */
+            continue;
+        }
+        if (bc) {
+            double Leff = y[k + 3], dn;
+            double nfu = vm_type_nf(tp, Leff > VM_LCLAMP_LO ? Leff : VM_LCLAMP_LO, &dn);
+            A[ku] = tc->Yn * Su * fa / (tp[VM_T_AF] * nfu);
+            A[ku + 1] = nfu;
+        } else {
+            A[ku] = tc->Yn * Su * fa * tc->inv_t;
+            A[ku + 1] = tc->nf_t;
+        }
+    }
+}
+
 /* ---- the unit side of one step (one pass over the units) ----
  * 1. Advance Y, Ueff and every unit's filters over tau = tau1 + tau2 with
  *    (L, V) frozen, the activation linear ua -> uk over tau1 (up to the
@@ -272,15 +500,16 @@ static void units_pass(const vm_model *m, double tau1, double tau2, double L, do
     const int strat = m->strat, nt = m->nt, nu = m->nu, base = 3 + nt;
     const int off = VM_UNIT_OFF * nt;
     const int bc = strat == VM_S_BC, fes = strat == VM_S_FES, nc = strat == VM_S_NC;
-    const double tau = tau1 + tau2, dl = L - Lref;
+    const double tau = tau1 + tau2;
     const double *uthr = m->uthr;
     const int *ut = m->ut;
     double dLc, Lc, D = 1.0, dD = 0.0, dUe = 0.0, Ueff = 0.0;
-    double Ya = 1.0, Yn = 1.0, dY = 0.0, dnf_t = 0.0, eS = 1.0, aS1 = 0.0, aS2 = 0.0;
-    double iTS = 0.0, eL = 0.0, fenv_a = 0.0, fenv_n = 0.0;
-    double uon_n = ub > 0.0 ? 1.0 : 0.0, su1, su2;
-    int hs = 0, hy = 0, icur = -1, same = tau1 == tau2, i, j;
+    double Yn = 1.0, dY = 0.0, dnf_t = 0.0, aS1 = 0.0, aS2 = 0.0;
+    double iTS = 0.0, fenv_n = 0.0;
+    double uon_n = ub > 0.0 ? 1.0 : 0.0;
+    int hs = 0, hy = 0, icur = -1, i, j, j1;
     type_consts tc;
+    pass_in p;
     const double *tp = m->TP;
 
     Lc = vm_clampL(L, &dLc);
@@ -300,138 +529,32 @@ static void units_pass(const vm_model *m, double tau1, double tau2, double L, do
         TU = ub >= Ueff ? VM_TU_RISE : VM_TU_FALL;
         dUe = (ub - Ueff) / TU;
     }
-    su1 = tau1 > 0.0 ? (uk - ua) / tau1 : 0.0;
-    su2 = (ub - uk) / tau2;
-    /* ---- 1. advance every unit; the argument of its new Af ---- */
-    for (j = 0; j < nu; j++) {
-        const int k = base + 4 * j, ku = off + 4 * j;
-        double fint, feff, S, thr, kk, om = 1.0, fi, fe, Su, fa;
-        decay dk;
-        i = ut[j];
-        if (i != icur) {
-            icur = i;
-            tp = m->TP + i * VM_NTP;
-            tc.tp = tp;
-            hs = tp[VM_T_HASSAG] > 0.5;
-            hy = tp[VM_T_HASYIELD] > 0.5;
-            Ya = A[2 * nt + i];
-            Yn = hy ? y[3 + i] : 1.0;
-            tc.tfr = tp[VM_T_TF1] * Lc * Lc;
-            tc.tf2 = tp[VM_T_TF2];
-            tc.tf3 = tp[VM_T_TF3] / Lc;
-            tc.tf4 = tp[VM_T_TF4] / Lc;
-            tc.nf_t = vm_type_nf(tp, Lc, &dnf_t);
-            tc.inv_t = 1.0 / (tp[VM_T_AF] * tc.nf_t);
-            iTS = hs ? 1.0 / tp[VM_T_TS] : 0.0;
-            eS = hs ? exp(-tau * iTS) : 1.0;
-            aS1 = tp[VM_T_AS1];
-            aS2 = tp[VM_T_AS2];
-            eL = 2.0 * tau / tp[VM_T_TL];
-            tc.fmin = tp[VM_T_FMIN];
-            if (fes) {
-                fenv_a = f_adv / tp[VM_T_F05];
-                if (fenv_a < 0.0) fenv_a = 0.0;
-                fenv_n = f_new / tp[VM_T_F05];
-                if (fenv_n < 0.0) fenv_n = 0.0;
-            }
-        }
-        fint = y[k];
-        feff = y[k + 1];
-        S = y[k + 2];
-        thr = uthr[j];
-        kk = m->ukk[j];   /* the envelope's slope in U */
-        fi = fint;
-        fe = feff;
-        dk.T = 0.0; dk.x = 0.0; dk.a = 1.0;
-        if (fes) {
-            /* the target is U itself; the rise time constant at the frequency
-             * (the fall branch's Af is 1 while U > 0 within a piece) */
-            double trT = tc.tfr + tc.tf2 * fenv_a, tfT;
-            if (tau1 > 0.0) {
-                tfT = (tp[VM_T_TF3] + ((ua > 0.0 || uk > 0.0) ? tp[VM_T_TF4] : 0.0)) / Lc;
-                cascade_m(&fi, &fe, ua, su1, trT, tfT, tau1, &dk);
-            }
-            if (!same) dk.T = 0.0;
-            tfT = (tp[VM_T_TF3] + ((uk > 0.0 || ub > 0.0) ? tp[VM_T_TF4] : 0.0)) / Lc;
-            cascade_m(&fi, &fe, uk, su2, trT, tfT, tau2, &dk);
-        } else if (fint == 0.0 && feff == 0.0
-                   && (thr >= 1.0 || (ua < thr && uk < thr && ub < thr))) {
-            /* at rest and not recruited over the interval: stays 0 */
-            fi = 0.0;
-            fe = 0.0;
-        } else {
-            double leff = bc ? y[k + 3] : 1.0, af, tfall, triseT;
-            Su = hs ? S : 1.0;
-            if (use_cache) {
-                double rate = A[ku + 3] * tx;
-                af = A[ku] + rate;
-                om = A[ku + 1] - rate;
-                if (!bc) af += A[ku + 2] * dl;
-            } else {
-                af = unit_af(bc, feff, Su, Ya, leff, tp, tc.nf_t, tc.inv_t, &om);
-            }
-            tfall = tc.tf3 + tc.tf4 * af;
-            /* the rise time constant frozen over the interval, at its middle */
-            triseT = (uk >= thr && thr < 1.0) ? tc.tfr + tc.tf2 * (tc.fmin + kk * (uk - thr))
-                                              : tc.tfr;
-            if (thr >= 1.0 || ((ua >= thr) == (uk >= thr) && (uk >= thr) == (ub >= thr))) {
-                /* the common case, no threshold crossing: advance_piece's
-                 * cascades directly */
-                const int on = thr < 1.0 && uk >= thr;
-                const double trs = on ? triseT : tc.tfr;
-                if (tau1 > 0.0)
-                    cascade_m(&fi, &fe, on ? tc.fmin + kk * (ua - thr) : 0.0,
-                              on ? kk * su1 : 0.0, trs, tfall, tau1, &dk);
-                if (!same) dk.T = 0.0;
-                cascade_m(&fi, &fe, on ? tc.fmin + kk * (uk - thr) : 0.0,
-                          on ? kk * su2 : 0.0, trs, tfall, tau2, &dk);
-            } else {
-                if (tau1 > 0.0)
-                    advance_piece(bc, &fi, &fe, Su, Ya, leff, ua, uk, su1, tau1, thr, kk,
-                                  &tc, triseT, tfall, &dk, &om);
-                if (!same) dk.T = 0.0;
-                advance_piece(bc, &fi, &fe, Su, Ya, leff, uk, ub, su2, tau2, thr, kk, &tc,
-                              triseT, tfall, &dk, &om);
-            }
-        }
-        y[k] = fi;
-        y[k + 1] = fe;
-        /* sag (SPEC 4): the target switches where f_eff crosses 0.1 */
-        if (hs) {
-            int on = fes ? fenv_a > VM_SAG_SWITCH : feff >= VM_SAG_SWITCH;
-            double aSx = on ? aS2 : aS1;
-            if (!fes && on != (fe >= VM_SAG_SWITCH)) {
-                double ts = tau * (VM_SAG_SWITCH - feff) / (fe - feff);
-                S = aSx + (S - aSx) * exp(-ts * iTS);
-                aSx = on ? aS1 : aS2;
-                S = aSx + (S - aSx) * exp(-(tau - ts) * iTS);
-            } else {
-                S = aSx + (S - aSx) * eS;
-            }
-            y[k + 2] = S;
-        }
-        /* effective length (Brown & Cheng): Leff' = (L - Leff)^3/(TL (1 - Af)),
-         * exact for frozen L and Af */
-        if (bc) {
-            double e = L - y[k + 3];
-            y[k + 3] = L - e / sqrt(1.0 + e * e * eL / (om > VM_U_OFF ? om : VM_U_OFF));
-        }
-        /* the argument of the new state's Af (Af itself in a tight loop below) */
-        Su = hs ? S : 1.0;
-        fa = fes ? fenv_n : fe;
-        if (fa <= 0.0 || Su <= 0.0 || Yn <= 0.0) {
-            A[ku] = 0.0;     /* Af = 0 and all its derivatives vanish */
-            continue;
-        }
-        if (bc) {
-            double Leff = y[k + 3], dn;
-            double nfu = vm_type_nf(tp, Leff > VM_LCLAMP_LO ? Leff : VM_LCLAMP_LO, &dn);
-            A[ku] = Yn * Su * fa / (tp[VM_T_AF] * nfu);
-            A[ku + 1] = nfu;
-        } else {
-            A[ku] = Yn * Su * fa * tc.inv_t;
-            A[ku + 1] = tc.nf_t;
-        }
+    p.bc = bc;
+    p.fes = fes;
+    p.use_cache = use_cache;
+    p.same = tau1 == tau2;
+    p.tau1 = tau1;
+    p.tau2 = tau2;
+    p.tau = tau;
+    p.ua = ua;
+    p.uk = uk;
+    p.ub = ub;
+    p.su1 = tau1 > 0.0 ? (uk - ua) / tau1 : 0.0;
+    p.su2 = (ub - uk) / tau2;
+    p.L = L;
+    p.Lc = Lc;
+    p.dl = L - Lref;
+    p.tx = tx;
+    p.f_adv = f_adv;
+    p.f_new = f_new;
+    /* ---- 1. advance every unit; the argument of its new Af (in runs of
+     * consecutive units of one fiber type) ---- */
+    for (j = 0; j < nu; j = j1) {
+        type_consts tr;
+        j1 = j + 1;
+        while (j1 < nu && j1 - j < VM_RUN && ut[j1] == ut[j]) j1++;
+        type_setup(m, ut[j], &p, y, A, &tr);
+        advance_run(m, &p, &tr, j, j1 - j, y, A);
     }
     /* ---- 2. Af = 1 - exp(-x^nf) of the new state ---- */
     af_pass(A + off, nu);
