@@ -120,12 +120,15 @@ typedef struct {
     double iTS, eS, aS1, aS2; /* sag: 1/TS, exp(-tau/TS), its two targets */
     double eL;                /* effective length: 2 tau/TL */
     double fenv_a, fenv_n;    /* FES: f/f0.5 over the interval, at its end */
+    double dnf_t, dY;         /* dnf_t/dL, dY/dt at the end */
 } type_consts;
 
 /* what one unit pass advances the units over, the same for every unit */
 typedef struct {
-    int bc, fes, use_cache, same;     /* same: tau1 == tau2 */
-    double tau1, tau2, tau, ua, uk, ub, su1, su2, L, Lc, dl, tx, f_adv, f_new;
+    int bc, fes, nc, use_cache, same;     /* same: tau1 == tau2 */
+    double tau1, tau2, tau, ua, uk, ub, su1, su2, L, Lc, dLc, dl, tx, f_adv, f_new;
+    double uon_n;                         /* FES: 1 while U > 0 at the end */
+    double Ueff, D, dD, dUe;              /* Natural Continuous (SPEC 3) */
 } pass_in;
 
 /* A natural strategy's unit (f_int, f_eff) over one piece of linear
@@ -279,6 +282,8 @@ static void type_setup(const vm_model *m, int i, const pass_in *p, const double 
     tc->tf3 = tp[VM_T_TF3] / Lc;
     tc->tf4 = tp[VM_T_TF4] / Lc;
     tc->nf_t = vm_type_nf(tp, Lc, &dn);
+    tc->dnf_t = dn * p->dLc;
+    tc->dY = A[3 * m->nt + i];
     tc->inv_t = 1.0 / (tp[VM_T_AF] * tc->nf_t);
     tc->iTS = tc->hs ? 1.0 / tp[VM_T_TS] : 0.0;
     tc->eS = tc->hs ? exp(-p->tau * tc->iTS) : 1.0;
@@ -479,6 +484,86 @@ static void advance_run(const vm_model *m, const pass_in *p, const type_consts *
     }
 }
 
+/* Stage 5: at the new state, the rates of the n units j0.. (one fiber type),
+ * the next cache's dAf/dL, dAf/dt (A[ku + 2], A[ku + 3]) and the type's force
+ * coefficients: sums over its units (see units_pass) */
+static void rates_run(const vm_model *m, const pass_in *p, const type_consts *tc, int j0,
+                      int n, const double *y, double *A, double *dA, double *C, double *dC)
+{
+    const int nt = m->nt, i = m->ut[j0], base = 3 + nt + 4 * j0, off = VM_UNIT_OFF * nt + 4 * j0;
+    const double *uthr = m->uthr + j0, *ukk = m->ukk + j0, *up = m->up + j0;
+    const int bc = p->bc, fes = p->fes, nc = p->nc, hs = tc->hs, hy = tc->hy;
+    const double ub = p->ub, Yn = tc->Yn, dY = tc->dY, dnf_t = tc->dnf_t, iTS = tc->iTS;
+    const double Ueff = p->Ueff, D = p->D, dD = p->dD, dUe = p->dUe;
+    const double Tfes = fes ? (tc->tp[VM_T_TF3] + tc->tp[VM_T_TF4] * p->uon_n) / p->Lc : 0.0;
+    /* the sums in locals (added to in A, each unit would wait on the store of
+     * the one before) */
+    double sA = A[i], sdA = dA[i], sAt = A[nt + i], sC = C[i], sdC = dC[i], sCt = C[nt + i];
+    int r;
+    for (r = 0; r < n; r++) {
+        const int k = base + 4 * r, ku = off + 4 * r;
+        double qn = A[ku + 2], af, om, dq, aL, fint, feff, S, thr, Tf, dfe, dsy, daf, pj;
+        if (qn == 0.0) continue;    /* no Af */
+        af = A[ku];
+        om = A[ku + 1];
+        dq = om * qn;
+        aL = bc ? 0.0 : om * A[ku + 3] * dnf_t;
+        fint = y[k];
+        feff = y[k + 1];
+        S = y[k + 2];
+        thr = uthr[r];
+        if (fint - feff >= 0.0) {
+            double fenv;
+            if (fes) fenv = tc->fenv_n;
+            else if (ub >= thr && thr < 1.0) fenv = tc->fmin + ukk[r] * (ub - thr);
+            else fenv = 0.0;
+            Tf = tc->tfr + tc->tf2 * fenv;
+        } else if (fes) {
+            Tf = Tfes;
+        } else {
+            Tf = tc->tf3 + tc->tf4 * af;
+        }
+        if (Tf < VM_TF_MIN) Tf = VM_TF_MIN;
+        dfe = (fint - feff) / Tf;
+        dsy = 0.0;
+        if (hs) {
+            int on = fes ? tc->fenv_n > VM_SAG_SWITCH : feff >= VM_SAG_SWITCH;
+            double aSx = on ? tc->aS2 : tc->aS1;
+            dsy = dq / S * (aSx - S) * iTS;
+        }
+        if (hy) dsy += dq / Yn * dY;
+        daf = fes ? dsy : dq / feff * dfe + dsy;
+        A[ku + 2] = aL;
+        A[ku + 3] = daf;
+        if (nc && Ueff < thr) continue;
+        pj = up[r];
+        if (fes) {
+            sA += feff * pj * af;
+            sdA += feff * pj * aL;
+            sC += pj * af;
+            sdC += pj * aL;
+            sAt += pj * (dfe * af + feff * dsy);
+            sCt += pj * dsy;
+        } else if (nc) {
+            double w = Ueff * (Ueff - thr) / D;
+            double dw = ((Ueff - thr) / D + Ueff * (1.0 / D - (Ueff - thr) * dD / (D * D))) * dUe;
+            sA += w * af;
+            sdA += w * aL;
+            sAt += w * daf + dw * af;
+        } else {
+            sA += af * pj;
+            sdA += aL * pj;
+            sAt += daf * pj;
+        }
+    }
+    A[i] = sA;
+    dA[i] = sdA;
+    A[nt + i] = sAt;
+    C[i] = sC;
+    dC[i] = sdC;
+    C[nt + i] = sCt;
+}
+
 /* ---- the unit side of one step (one pass over the units) ----
  * 1. Advance Y, Ueff and every unit's filters over tau = tau1 + tau2 with
  *    (L, V) frozen, the activation linear ua -> uk over tau1 (up to the
@@ -497,40 +582,21 @@ static void units_pass(const vm_model *m, double tau1, double tau2, double L, do
                        double *y, double *A, double *dA, double *C, double *dC,
                        int use_cache, double Lref, double tx)
 {
-    const int strat = m->strat, nt = m->nt, nu = m->nu, base = 3 + nt;
-    const int off = VM_UNIT_OFF * nt;
-    const int bc = strat == VM_S_BC, fes = strat == VM_S_FES, nc = strat == VM_S_NC;
+    const int strat = m->strat, nt = m->nt, nu = m->nu, off = VM_UNIT_OFF * nt;
+    const int nc = strat == VM_S_NC;
     const double tau = tau1 + tau2;
-    const double *uthr = m->uthr;
     const int *ut = m->ut;
-    double dLc, Lc, D = 1.0, dD = 0.0, dUe = 0.0, Ueff = 0.0;
-    double Yn = 1.0, dY = 0.0, dnf_t = 0.0, aS1 = 0.0, aS2 = 0.0;
-    double iTS = 0.0, fenv_n = 0.0;
-    double uon_n = ub > 0.0 ? 1.0 : 0.0;
-    int hs = 0, hy = 0, icur = -1, i, j, j1;
-    type_consts tc;
+    double dLc, Lc;
+    int i, j, j1;
     pass_in p;
-    const double *tp = m->TP;
 
     Lc = vm_clampL(L, &dLc);
-    tc.tp = m->TP; tc.tfr = tc.tf2 = tc.tf3 = tc.tf4 = 0.0;
-    tc.nf_t = 1.0; tc.inv_t = 1.0; tc.fmin = 0.0;
     for (i = 0; i < 2 * nt; i++) { A[i] = 0.0; dA[i] = 0.0; C[i] = 0.0; dC[i] = 0.0; }
     fl_update(m, L, Lc, dLc, A);
     yield_advance(m, V, tau, y, A);
-    /* Natural Continuous: Ueff' = (U - Ueff)/T_U exactly over the two pieces */
-    if (nc) {
-        double TU;
-        Ueff = y[2];
-        if (tau1 > 0.0) Ueff = ueff_advance(Ueff, ua, uk, tau1);
-        Ueff = ueff_advance(Ueff, uk, ub, tau2);
-        y[2] = Ueff;
-        D = vm_nc_denominator(Ueff, uthr, nu, &dD);
-        TU = ub >= Ueff ? VM_TU_RISE : VM_TU_FALL;
-        dUe = (ub - Ueff) / TU;
-    }
-    p.bc = bc;
-    p.fes = fes;
+    p.bc = strat == VM_S_BC;
+    p.fes = strat == VM_S_FES;
+    p.nc = nc;
     p.use_cache = use_cache;
     p.same = tau1 == tau2;
     p.tau1 = tau1;
@@ -543,102 +609,38 @@ static void units_pass(const vm_model *m, double tau1, double tau2, double L, do
     p.su2 = (ub - uk) / tau2;
     p.L = L;
     p.Lc = Lc;
+    p.dLc = dLc;
     p.dl = L - Lref;
     p.tx = tx;
     p.f_adv = f_adv;
     p.f_new = f_new;
-    /* ---- 1. advance every unit; the argument of its new Af (in runs of
-     * consecutive units of one fiber type) ---- */
+    p.uon_n = ub > 0.0 ? 1.0 : 0.0;
+    p.Ueff = 0.0;
+    p.D = 1.0;
+    p.dD = 0.0;
+    p.dUe = 0.0;
+    /* Natural Continuous: Ueff' = (U - Ueff)/T_U exactly over the two pieces */
+    if (nc) {
+        double Ueff = y[2], TU;
+        if (tau1 > 0.0) Ueff = ueff_advance(Ueff, ua, uk, tau1);
+        Ueff = ueff_advance(Ueff, uk, ub, tau2);
+        y[2] = Ueff;
+        p.Ueff = Ueff;
+        p.D = vm_nc_denominator(Ueff, m->uthr, nu, &p.dD);
+        TU = ub >= Ueff ? VM_TU_RISE : VM_TU_FALL;
+        p.dUe = (ub - Ueff) / TU;
+    }
+    /* ---- runs of consecutive units of one fiber type, each through
+     * 1. its filters over the interval and the argument of its new Af,
+     * 2. the new Af, 3. the rates, the next cache and the sums ---- */
     for (j = 0; j < nu; j = j1) {
         type_consts tr;
         j1 = j + 1;
         while (j1 < nu && j1 - j < VM_RUN && ut[j1] == ut[j]) j1++;
         type_setup(m, ut[j], &p, y, A, &tr);
         advance_run(m, &p, &tr, j, j1 - j, y, A);
-    }
-    /* ---- 2. Af = 1 - exp(-x^nf) of the new state ---- */
-    af_pass(A + off, nu);
-    /* ---- 3. rates of the unit states, the cache and the aggregates ---- */
-    icur = -1;
-    for (j = 0; j < nu; j++) {
-        const int k = base + 4 * j, ku = off + 4 * j;
-        double qn, af, om, dq, aL, fint, feff, S, thr, Tf, dfe, dsy, daf, p;
-        i = ut[j];
-        if (i != icur) {
-            icur = i;
-            tp = m->TP + i * VM_NTP;
-            hs = tp[VM_T_HASSAG] > 0.5;
-            hy = tp[VM_T_HASYIELD] > 0.5;
-            Yn = hy ? y[3 + i] : 1.0;
-            dY = A[3 * nt + i];
-            tc.tfr = tp[VM_T_TF1] * Lc * Lc;
-            tc.tf2 = tp[VM_T_TF2];
-            tc.tf3 = tp[VM_T_TF3] / Lc;
-            tc.tf4 = tp[VM_T_TF4] / Lc;
-            tc.nf_t = vm_type_nf(tp, Lc, &dnf_t);
-            dnf_t *= dLc;
-            iTS = hs ? 1.0 / tp[VM_T_TS] : 0.0;
-            aS1 = tp[VM_T_AS1];
-            aS2 = tp[VM_T_AS2];
-            tc.fmin = tp[VM_T_FMIN];
-            if (fes) {
-                fenv_n = f_new / tp[VM_T_F05];
-                if (fenv_n < 0.0) fenv_n = 0.0;
-            }
-        }
-        qn = A[ku + 2];
-        if (qn == 0.0) continue;    /* no Af */
-        af = A[ku];
-        om = A[ku + 1];
-        dq = om * qn;
-        aL = bc ? 0.0 : om * A[ku + 3] * dnf_t;
-        fint = y[k];
-        feff = y[k + 1];
-        S = y[k + 2];
-        thr = uthr[j];
-        if (fint - feff >= 0.0) {
-            double fenv;
-            if (fes) fenv = fenv_n;
-            else if (ub >= thr && thr < 1.0) fenv = tc.fmin + m->ukk[j] * (ub - thr);
-            else fenv = 0.0;
-            Tf = tc.tfr + tc.tf2 * fenv;
-        } else if (fes) {
-            Tf = (tp[VM_T_TF3] + tp[VM_T_TF4] * uon_n) / Lc;
-        } else {
-            Tf = tc.tf3 + tc.tf4 * af;
-        }
-        if (Tf < VM_TF_MIN) Tf = VM_TF_MIN;
-        dfe = (fint - feff) / Tf;
-        dsy = 0.0;
-        if (hs) {
-            int on = fes ? fenv_n > VM_SAG_SWITCH : feff >= VM_SAG_SWITCH;
-            double aSx = on ? aS2 : aS1;
-            dsy = dq / S * (aSx - S) * iTS;
-        }
-        if (hy) dsy += dq / Yn * dY;
-        daf = fes ? dsy : dq / feff * dfe + dsy;
-        A[ku + 2] = aL;
-        A[ku + 3] = daf;
-        if (nc && Ueff < thr) continue;
-        p = m->up[j];
-        if (fes) {
-            A[i] += feff * p * af;
-            dA[i] += feff * p * aL;
-            C[i] += p * af;
-            dC[i] += p * aL;
-            A[nt + i] += p * (dfe * af + feff * dsy);
-            C[nt + i] += p * dsy;
-        } else if (nc) {
-            double w = Ueff * (Ueff - thr) / D;
-            double dw = ((Ueff - thr) / D + Ueff * (1.0 / D - (Ueff - thr) * dD / (D * D))) * dUe;
-            A[i] += w * af;
-            dA[i] += w * aL;
-            A[nt + i] += w * daf + dw * af;
-        } else {
-            A[i] += af * p;
-            dA[i] += aL * p;
-            A[nt + i] += daf * p;
-        }
+        af_pass(A + off + 4 * j, j1 - j);
+        rates_run(m, &p, &tr, j, j1 - j, y, A, dA, C, dC);
     }
 }
 
