@@ -32,7 +32,7 @@ VM_INLINE void cascade_a(double *fint, double *feff, double g0, double sl, doubl
 VM_INLINE void cascade(double *fint, double *feff, double g0, double sl, double T, double tau)
 {
     double x = tau / T;
-    cascade_a(fint, feff, g0, sl, T, tau, x, exp(-x));
+    cascade_a(fint, feff, g0, sl, T, tau, x, vm_exp(-x));
 }
 
 /* a decay reusable by the next piece of the same length: T, x = tau/T, exp(-x)
@@ -51,7 +51,7 @@ VM_INLINE void cascade_m(double *fint, double *feff, double g0, double sl, doubl
     T = rise ? Trise : Tfall;
     if (T < VM_TF_MIN) T = VM_TF_MIN;
     if (T == dk->T) { x = dk->x; a = dk->a; }
-    else { x = tau / T; a = exp(-x); }
+    else { x = tau / T; a = vm_exp(-x); }
     cascade_a(&fi, &fe, g0, sl, T, tau, x, a);
     d1 = fi - fe;
     if ((d1 >= 0.0) == rise) {
@@ -88,8 +88,8 @@ VM_INLINE double af_from_x(double x, double nf, double *om, double *q, double *l
     *lz = log(x);
     arg = nf * *lz;
     if (arg > VM_EXP_MAX) arg = VM_EXP_MAX;
-    *q = exp(arg);
-    *om = exp(-*q);
+    *q = vm_exp(arg);
+    *om = vm_exp(-*q);
     return 1.0 - *om;
 }
 
@@ -186,7 +186,7 @@ VM_INLINE double ueff_advance(double Ueff, double ua, double ub, double tau)
 {
     double TU = 0.5 * (ua + ub) >= Ueff ? VM_TU_RISE : VM_TU_FALL;
     double sT = (ub - ua) / tau * TU;
-    return (Ueff - (ua - sT)) * exp(-tau / TU) + ub - sT;
+    return (Ueff - (ua - sT)) * vm_exp(-tau / TU) + ub - sT;
 }
 
 /* ---- stage 1: FL per fiber type at L (re-evaluated when L has moved more
@@ -220,8 +220,8 @@ static void yield_advance(const vm_model *m, double V, double tau, double *y, do
         const double *tp = m->TP + i * VM_NTP;
         if (tp[VM_T_HASYIELD] > 0.5) {
             double yo = y[3 + i];
-            double yt = 1.0 - tp[VM_T_CY] * (1.0 - exp(-fabs(V) / tp[VM_T_VY]));
-            double yn = yt + (yo - yt) * exp(-tau / tp[VM_T_TY]);
+            double yt = 1.0 - tp[VM_T_CY] * (1.0 - vm_exp(-fabs(V) / tp[VM_T_VY]));
+            double yn = yt + (yo - yt) * vm_exp(-tau / tp[VM_T_TY]);
             y[3 + i] = yn;
             A[2 * nt + i] = 0.5 * (yo + yn);
             A[3 * nt + i] = (yt - yn) / tp[VM_T_TY];     /* dY/dt at the new state */
@@ -246,12 +246,12 @@ static void af_pass(double *U, int nu)
         if (U[4 * j] > 0.0) {
             double arg = U[4 * j + 1] * U[4 * j + 3];
             if (arg > VM_EXP_MAX) arg = VM_EXP_MAX;
-            U[4 * j + 2] = exp(arg);
+            U[4 * j + 2] = vm_exp(arg);
         }
     for (j = 0; j < nu; j++) {     /* 1 - Af = exp(-q) */
         double *u = U + 4 * j;
         if (u[0] > 0.0) {
-            double nf = u[1], q = u[2], lz = u[3], om = exp(-q);
+            double nf = u[1], q = u[2], lz = u[3], om = vm_exp(-q);
             u[0] = 1.0 - om;
             u[1] = om;
             u[2] = q * nf;
@@ -286,7 +286,7 @@ static void type_setup(const vm_model *m, int i, const pass_in *p, const double 
     tc->dY = A[3 * m->nt + i];
     tc->inv_t = 1.0 / (tp[VM_T_AF] * tc->nf_t);
     tc->iTS = tc->hs ? 1.0 / tp[VM_T_TS] : 0.0;
-    tc->eS = tc->hs ? exp(-p->tau * tc->iTS) : 1.0;
+    tc->eS = tc->hs ? vm_exp(-p->tau * tc->iTS) : 1.0;
     tc->aS1 = tp[VM_T_AS1];
     tc->aS2 = tp[VM_T_AS2];
     tc->eL = 2.0 * p->tau / tp[VM_T_TL];
@@ -356,7 +356,11 @@ static void advance_run(const vm_model *m, const pass_in *p, const type_consts *
     const int nt = m->nt, base = 3 + nt + 4 * j0, off = VM_UNIT_OFF * nt + 4 * j0;
     const double *uthr = m->uthr + j0, *ukk = m->ukk + j0, *tp = tc->tp;
     const double ua = p->ua, uk = p->uk, ub = p->ub, tau1 = p->tau1, tau2 = p->tau2;
-    const int bc = p->bc, two = tau1 > 0.0, reuse = two && p->same;
+    const int bc = p->bc, two = tau1 > 0.0;
+    /* tau2 within a relative VM_TAU_NEAR of tau1 (input times a few ulps off
+     * a regular grid, steps of one interval): the second decay from the
+     * first, exp(-x2) = exp(-x1) exp(-(x2 - x1)) with |x2 - x1| <= 1e-6 */
+    const int near = two && fabs(tau2 - tau1) <= VM_TAU_NEAR * tau1;
     double fi[VM_RUN], fe[VM_RUN], om[VM_RUN], trs[VM_RUN], tfa[VM_RUN], T[VM_RUN];
     double x1[VM_RUN], x2[VM_RUN], a1[VM_RUN], a2[VM_RUN];
     int cls[VM_RUN], r;
@@ -406,8 +410,13 @@ static void advance_run(const vm_model *m, const pass_in *p, const type_consts *
     /* b. the decays exp(-tau/T) */
     for (r = 0; r < n; r++) {
         if (cls[r] != VM_U_PLAIN) continue;
-        a1[r] = two ? exp(-x1[r]) : 1.0;
-        a2[r] = reuse ? a1[r] : exp(-x2[r]);
+        a1[r] = two ? vm_exp(-x1[r]) : 1.0;
+        if (near) {
+            double d = x2[r] - x1[r];
+            a2[r] = d == 0.0 ? a1[r] : a1[r] * (1.0 - d * (1.0 - 0.5 * d));
+        } else {
+            a2[r] = vm_exp(-x2[r]);
+        }
     }
     /* c. the cascades on the branch the unit starts on (the envelope target
      * linear in time in each piece); a unit whose f_int - f_eff changes sign
@@ -450,9 +459,9 @@ static void advance_run(const vm_model *m, const pass_in *p, const type_consts *
             double aSx = on ? tc->aS2 : tc->aS1;
             if (!p->fes && on != (fer >= VM_SAG_SWITCH)) {
                 double ts = p->tau * (VM_SAG_SWITCH - feff) / (fer - feff);
-                S = aSx + (S - aSx) * exp(-ts * tc->iTS);
+                S = aSx + (S - aSx) * vm_exp(-ts * tc->iTS);
                 aSx = on ? tc->aS1 : tc->aS2;
-                S = aSx + (S - aSx) * exp(-(p->tau - ts) * tc->iTS);
+                S = aSx + (S - aSx) * vm_exp(-(p->tau - ts) * tc->iTS);
             } else {
                 S = aSx + (S - aSx) * tc->eS;
             }

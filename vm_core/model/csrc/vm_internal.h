@@ -5,6 +5,7 @@
 #define VM_INTERNAL_H
 
 #include <math.h>
+#include <string.h>
 #include "vm_kernel.h"
 
 #if defined(_MSC_VER)
@@ -45,6 +46,8 @@
 #define VM_REFINE_T 0.02     /* s: ... is followed by this long ... */
 #define VM_REFINE_F 8.0      /* ... at an internal step hmax / this (mass-tendon ringing) */
 #define VM_FL_REUSE 1e-4     /* L0: FL taken linear while L moves less than this */
+#define VM_TAU_NEAR 1e-9     /* the units' second half-step decay from the first when the
+                                two lengths differ by at most this (relative) */
 #define VM_MAX_STEPS 100000000   /* internal steps per input interval, at most */
 #define VM_UNIT_OFF 6        /* cache: per-type blocks before the per-unit entries */
 
@@ -73,6 +76,57 @@ double vm_fast_advance(const vm_model *m, double dt, double lmt0, double lmt1,
                        double u0, double u1, double f0, double f1, double *y,
                        double hmax, double *A, double *dA, double *C, double *dC,
                        double *plan);
+
+/* ---- the fast scheme's own exp ----
+ * exp(x) = 2^(k/64) e^r, k = round(64 x/ln 2), r = x - k ln2/64 (|r| <= ln2/128,
+ * ln2/64 in two parts, the first with 36 bits so that k times it is exact),
+ * 2^(k/64) = 2^(k div 64) 2^((k mod 64)/64) from a table, e^r - 1 by its
+ * Taylor polynomial of degree 5 (truncation below 4e-17). Within 1.4 ulp of
+ * exp (tests/core/test_kernel_math.py); |x| >= 708 (near under- and overflow),
+ * infinities and NaN go to libm's exp. Inline and without libm's call and
+ * error handling: about a third cheaper than exp where the units pass
+ * needs one per unit. */
+#define VM_EXP_INVL 92.33248261689366   /* 64 / ln 2 */
+#define VM_EXP_LHI 0.010830424696223417   /* ln 2 / 64, high part */
+#define VM_EXP_LLO 2.572804622327669e-14   /* ... low part */
+#define VM_ROUND_SHIFT 6755399441055744.0   /* 1.5 2^52: (t + this) - this rounds t */
+
+VM_INLINE uint64_t vm_bits(double x) { uint64_t u; memcpy(&u, &x, sizeof u); return u; }
+VM_INLINE double vm_double(uint64_t u) { double x; memcpy(&x, &u, sizeof x); return x; }
+
+VM_INLINE double vm_exp(double x)
+{
+    static const double tab[64] = {     /* 2^(j/64), rounded to nearest */
+        1, 1.0108892860517005, 1.0218971486541166, 1.0330248790212284,
+        1.0442737824274138, 1.0556451783605572, 1.0671404006768237, 1.0787607977571199,
+        1.0905077326652577, 1.1023825833078409, 1.1143867425958924, 1.1265216186082418,
+        1.1387886347566916, 1.1511892299529827, 1.1637248587775775, 1.1763969916502812,
+        1.189207115002721, 1.2021567314527031, 1.215247359980469, 1.22848053610687,
+        1.241857812073484, 1.2553807570246911, 1.2690509571917332, 1.2828700160787783,
+        1.2968395546510096, 1.3109612115247644, 1.3252366431597413, 1.3396675240533029,
+        1.3542555469368927, 1.3690024229745905, 1.383909881963832, 1.3989796725383112,
+        1.4142135623730951, 1.42961333839197, 1.4451808069770467, 1.460917794180647,
+        1.4768261459394993, 1.4929077282912648, 1.5091644275934228, 1.5255981507445384,
+        1.5422108254079407, 1.5590044002378369, 1.5759808451078865, 1.593142151342267,
+        1.6104903319492543, 1.6280274218573478, 1.6457554781539649, 1.6636765803267364,
+        1.681792830507429, 1.7001063537185235, 1.7186192981224779, 1.7373338352737062,
+        1.7562521603732995, 1.7753764925265212, 1.7947090750031072, 1.8142521755003989,
+        1.8340080864093424, 1.8539791250833855, 1.8741676341103, 1.8945759815869656,
+        1.9152065613971474, 1.9360617934922943, 1.9571441241754002, 1.9784560263879509
+    };
+    double t, kd, r, q, s;
+    uint64_t k;
+    if (!(fabs(x) < 708.0)) return exp(x);
+    t = x * VM_EXP_INVL + VM_ROUND_SHIFT;
+    kd = t - VM_ROUND_SHIFT;                      /* k */
+    k = vm_bits(t) - vm_bits(VM_ROUND_SHIFT);     /* k as an integer (mod 2^64) */
+    r = (x - kd * VM_EXP_LHI) - kd * VM_EXP_LLO;
+    q = r + (r * r) * (0.5 + r * (1.0 / 6.0 + r * (1.0 / 24.0 + r * (1.0 / 120.0))));
+    /* 2^(k/64): the table entry with k div 64 added to its exponent (k + 2^30
+     * keeps the shift on a non-negative number) */
+    s = vm_double(vm_bits(tab[k & 63]) + ((((k + ((uint64_t)1 << 30)) >> 6) - ((uint64_t)1 << 24)) << 52));
+    return s + s * q;
+}
 
 /* ---- SPEC 4 pieces ---- */
 
