@@ -357,10 +357,12 @@ static void advance_run(const vm_model *m, const pass_in *p, const type_consts *
     const double *uthr = m->uthr + j0, *ukk = m->ukk + j0, *tp = tc->tp;
     const double ua = p->ua, uk = p->uk, ub = p->ub, tau1 = p->tau1, tau2 = p->tau2;
     const int bc = p->bc, two = tau1 > 0.0;
-    /* tau2 within a relative VM_TAU_NEAR of tau1 (input times a few ulps off
-     * a regular grid, steps of one interval): the second decay from the
-     * first, exp(-x2) = exp(-x1) exp(-(x2 - x1)) with |x2 - x1| <= 1e-6 */
+    /* tau2 within a relative VM_TAU_NEAR of tau1 (the steps of one interval,
+     * input times a few ulps off a regular grid): the second piece's
+     * exponent x2 = x1 (1 + rel) and decay exp(-x2) = exp(-x1) exp(-x1 rel)
+     * from the first's, |x1 rel| <= 1e-6 */
     const int near = two && fabs(tau2 - tau1) <= VM_TAU_NEAR * tau1;
+    const double rel = near ? (tau2 - tau1) / tau1 : 0.0;
     double fi[VM_RUN], fe[VM_RUN], om[VM_RUN], trs[VM_RUN], tfa[VM_RUN], T[VM_RUN];
     double x1[VM_RUN], x2[VM_RUN], a1[VM_RUN], a2[VM_RUN];
     int cls[VM_RUN], r;
@@ -404,7 +406,7 @@ static void advance_run(const vm_model *m, const pass_in *p, const type_consts *
         if (Tt < VM_TF_MIN) Tt = VM_TF_MIN;
         T[r] = Tt;
         x1[r] = tau1 / Tt;
-        x2[r] = tau2 / Tt;
+        x2[r] = near ? x1[r] + x1[r] * rel : tau2 / Tt;
         cls[r] = VM_U_PLAIN;
     }
     /* b. the decays exp(-tau/T) */
@@ -412,7 +414,7 @@ static void advance_run(const vm_model *m, const pass_in *p, const type_consts *
         if (cls[r] != VM_U_PLAIN) continue;
         a1[r] = two ? vm_exp(-x1[r]) : 1.0;
         if (near) {
-            double d = x2[r] - x1[r];
+            double d = x1[r] * rel;
             a2[r] = d == 0.0 ? a1[r] : a1[r] * (1.0 - d * (1.0 - 0.5 * d));
         } else {
             a2[r] = vm_exp(-x2[r]);
@@ -470,9 +472,9 @@ static void advance_run(const vm_model *m, const pass_in *p, const type_consts *
         /* effective length (Brown & Cheng): Leff' = (L - Leff)^3/(TL (1 - Af)),
          * exact for frozen L and Af */
         if (bc) {
-            double e = p->L - y[k + 3];
-            y[k + 3] = p->L - e / sqrt(1.0 + e * e * tc->eL
-                                          / (om[r] > VM_U_OFF ? om[r] : VM_U_OFF));
+            double e = p->L - y[k + 3], omr = om[r] > VM_U_OFF ? om[r] : VM_U_OFF;
+            /* L - e / sqrt(1 + e^2 eL/(1 - Af)), one division */
+            y[k + 3] = p->L - e * sqrt(omr / (omr + e * e * tc->eL));
         }
         /* the argument of the new state's Af (Af itself in af_pass) */
         Su = tc->hs ? S : 1.0;
@@ -502,7 +504,7 @@ static void rates_run(const vm_model *m, const pass_in *p, const type_consts *tc
     const int nt = m->nt, i = m->ut[j0], base = 3 + nt + 4 * j0, off = VM_UNIT_OFF * nt + 4 * j0;
     const double *uthr = m->uthr + j0, *ukk = m->ukk + j0, *up = m->up + j0;
     const int bc = p->bc, fes = p->fes, nc = p->nc, hs = tc->hs, hy = tc->hy;
-    const double ub = p->ub, Yn = tc->Yn, dY = tc->dY, dnf_t = tc->dnf_t, iTS = tc->iTS;
+    const double ub = p->ub, dYn = tc->dY / tc->Yn, dnf_t = tc->dnf_t, iTS = tc->iTS;
     const double Ueff = p->Ueff, D = p->D, dD = p->dD, dUe = p->dUe;
     const double Tfes = fes ? (tc->tp[VM_T_TF3] + tc->tp[VM_T_TF4] * p->uon_n) / p->Lc : 0.0;
     /* the sums in locals (added to in A, each unit would wait on the store of
@@ -533,15 +535,22 @@ static void rates_run(const vm_model *m, const pass_in *p, const type_consts *tc
             Tf = tc->tf3 + tc->tf4 * af;
         }
         if (Tf < VM_TF_MIN) Tf = VM_TF_MIN;
-        dfe = (fint - feff) / Tf;
+        /* dAf/dt through S and Y (dAf/dS = dq/S, dAf/dY = dq/Y) and, but for
+         * FES (Af from f), f_eff: dq/f_eff df_eff/dt, df_eff/dt = (f_int - f_eff)/Tf */
         dsy = 0.0;
         if (hs) {
             int on = fes ? tc->fenv_n > VM_SAG_SWITCH : feff >= VM_SAG_SWITCH;
             double aSx = on ? tc->aS2 : tc->aS1;
             dsy = dq / S * (aSx - S) * iTS;
         }
-        if (hy) dsy += dq / Yn * dY;
-        daf = fes ? dsy : dq / feff * dfe + dsy;
+        if (hy) dsy += dq * dYn;
+        dfe = 0.0;
+        if (fes) {
+            dfe = (fint - feff) / Tf;
+            daf = dsy;
+        } else {
+            daf = dq * (fint - feff) / (feff * Tf) + dsy;
+        }
         A[ku + 2] = aL;
         A[ku + 3] = daf;
         if (nc && Ueff < thr) continue;
