@@ -232,8 +232,8 @@ static void yield_advance(const vm_model *m, double V, double tau, double *y, do
     }
 }
 
-/* Af = 1 - exp(-x^nf) of every unit (SPEC 4) from the argument x = U[4j]
- * and the exponent nf = U[4j + 1] (x <= 0: Af = 0), as af_from_x computes it:
+/* ---- stage 4: Af = 1 - exp(-x^nf) (SPEC 4) of nu units from the argument
+ * x = U[4j] and the exponent nf = U[4j + 1] (x <= 0: Af = 0), as af_from_x computes it:
  * U[4j..] = Af, 1 - Af, nf x^nf, x^nf (ln x - 1). One transcendental function
  * per loop, so that the units' calls overlap (log -> exp -> exp of one unit
  * in series wait on each other) */
@@ -345,11 +345,12 @@ static void advance_unit(const vm_model *m, const pass_in *p, const type_consts 
     }
 }
 
-/* Stage 3: the n units j0.. (one fiber type) over the interval (SPEC 4 "rise
- * and fall", sag, effective length), and the argument of each one's new Af.
- * In steps over all n units, so that the units' divisions and exponentials
- * overlap: the common unit stays on one branch of the cascade and needs one
- * exp(-tau/T) (two when tau1 != tau2); the others go through advance_unit. */
+/* ---- stage 3: the n units j0.. (one fiber type) over the interval (SPEC 4
+ * "rise and fall", sag, effective length) and the argument of each one's new
+ * Af. In steps over all n units, so that the units' divisions and
+ * exponentials overlap: the common unit stays on one branch of the cascade
+ * and needs one exp(-tau/T) (two when the two half steps differ by more than
+ * VM_TAU_NEAR); the others go through advance_unit ---- */
 static void advance_run(const vm_model *m, const pass_in *p, const type_consts *tc,
                         int j0, int n, double *y, double *A)
 {
@@ -398,8 +399,8 @@ static void advance_run(const vm_model *m, const pass_in *p, const type_consts *
         }
         tfa[r] = tc->tf3 + tc->tf4 * af;
         /* the rise time constant frozen over the interval, at its middle */
-        trs[r] = (uk >= thr && thr < 1.0) ? tc->tfr + tc->tf2 * (tc->fmin + ukk[r] * (uk - thr))
-                                          : tc->tfr;
+        trs[r] = (uk >= thr && thr < 1.0)
+                 ? tc->tfr + tc->tf2 * (tc->fmin + ukk[r] * (uk - thr)) : tc->tfr;
         if (!(thr >= 1.0 || ((ua >= thr) == (uk >= thr) && (uk >= thr) == (ub >= thr))))
             continue;     /* a threshold crossing */
         Tt = fint - feff >= 0.0 ? trs[r] : tfa[r];
@@ -495,13 +496,15 @@ static void advance_run(const vm_model *m, const pass_in *p, const type_consts *
     }
 }
 
-/* Stage 5: at the new state, the rates of the n units j0.. (one fiber type),
- * the next cache's dAf/dL, dAf/dt (A[ku + 2], A[ku + 3]) and the type's force
- * coefficients: sums over its units (see units_pass) */
+/* ---- stage 5: at the new state, the rates of the n units j0.. (one fiber
+ * type, SPEC 4), the next cache's dAf/dL, dAf/dt (A[ku + 2], A[ku + 3]) and
+ * the type's force coefficients, sums over its units (SPEC 4 "CE force"; see
+ * units_pass) ---- */
 static void rates_run(const vm_model *m, const pass_in *p, const type_consts *tc, int j0,
                       int n, const double *y, double *A, double *dA, double *C, double *dC)
 {
-    const int nt = m->nt, i = m->ut[j0], base = 3 + nt + 4 * j0, off = VM_UNIT_OFF * nt + 4 * j0;
+    const int nt = m->nt, i = m->ut[j0], base = 3 + nt + 4 * j0;
+    const int off = VM_UNIT_OFF * nt + 4 * j0;
     const double *uthr = m->uthr + j0, *ukk = m->ukk + j0, *up = m->up + j0;
     const int bc = p->bc, fes = p->fes, nc = p->nc, hs = tc->hs, hy = tc->hy;
     const double ub = p->ub, dYn = tc->dY / tc->Yn, dnf_t = tc->dnf_t, iTS = tc->iTS;
@@ -582,7 +585,8 @@ static void rates_run(const vm_model *m, const pass_in *p, const type_consts *tc
     C[nt + i] = sCt;
 }
 
-/* ---- the unit side of one step (one pass over the units) ----
+/* ---- the unit side of one step (one pass over the units: stages 1, 2,
+ * then 3, 4, 5 for each run of consecutive units of one fiber type) ----
  * 1. Advance Y, Ueff and every unit's filters over tau = tau1 + tau2 with
  *    (L, V) frozen, the activation linear ua -> uk over tau1 (up to the
  *    sample between two steps), then uk -> ub over tau2, time constants

@@ -82,10 +82,11 @@ double vm_fast_advance(const vm_model *m, double dt, double lmt0, double lmt1,
  * ln2/64 in two parts, the first with 36 bits so that k times it is exact),
  * 2^(k/64) = 2^(k div 64) 2^((k mod 64)/64) from a table, e^r - 1 by its
  * Taylor polynomial of degree 5 (truncation below 4e-17). Within 1.4 ulp of
- * exp (tests/core/test_kernel_math.py); |x| >= 708 (near under- and overflow),
- * infinities and NaN go to libm's exp. Inline and without libm's call and
- * error handling: about a third cheaper than exp where the units pass
- * needs one per unit. */
+ * the exact value (tests/core/test_kernel_math.py); |x| >= 708 (near under-
+ * and overflow), infinities and NaN go to libm's exp. Inline and without
+ * libm's call and error handling: about a quarter cheaper than exp in the
+ * units pass's loops. The table: float(Decimal(2) ** (Decimal(j) / 64)) with
+ * Python's decimal module at 50 digits. */
 #define VM_EXP_INVL 92.33248261689366   /* 64 / ln 2 */
 #define VM_EXP_LHI 0.010830424696223417   /* ln 2 / 64, high part */
 #define VM_EXP_LLO 2.572804622327669e-14   /* ... low part */
@@ -124,7 +125,8 @@ VM_INLINE double vm_exp(double x)
     q = r + (r * r) * (0.5 + r * (1.0 / 6.0 + r * (1.0 / 24.0 + r * (1.0 / 120.0))));
     /* 2^(k/64): the table entry with k div 64 added to its exponent (k + 2^30
      * keeps the shift on a non-negative number) */
-    s = vm_double(vm_bits(tab[k & 63]) + ((((k + ((uint64_t)1 << 30)) >> 6) - ((uint64_t)1 << 24)) << 52));
+    s = vm_double(vm_bits(tab[k & 63])
+                  + ((((k + ((uint64_t)1 << 30)) >> 6) - ((uint64_t)1 << 24)) << 52));
     return s + s * q;
 }
 
