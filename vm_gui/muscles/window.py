@@ -10,7 +10,7 @@ import os
 import subprocess
 
 from PySide6.QtCore import QFileSystemWatcher, Qt
-from PySide6.QtGui import QAction, QActionGroup, QKeySequence
+from PySide6.QtGui import QActionGroup, QKeySequence
 from PySide6.QtWidgets import QAbstractItemView, QHBoxLayout, QLabel, QSplitter, QTableView, QVBoxLayout, QWidget
 
 import vm_core
@@ -24,7 +24,7 @@ from vm_gui.common.prompts import PromptService
 from . import exporting, helptexts
 from .editactions import EditActions
 from .fileactions import FileActions
-from .table import MuscleTableModel
+from .table import MuscleTableModel, field_labels
 
 APP_NAME = "vm-muscles"
 TITLE_SUFFIX = "Virtual Muscle Muscles"
@@ -54,6 +54,7 @@ class MusclesWindow(FileActions, EditActions, DocumentWindow):
                  launcher=None):
         super().__init__(mdb if mdb is not None else shipped.open_untitled(shipped.SAMPLE_MUSCLES), prompts)
         self.launcher = launcher if launcher is not None else (lambda argv: subprocess.Popen(argv))
+        self.field_labels = field_labels()
         self.clipboard: list = []
         self.clipboard_source = ""
         self.help_windows: dict = {}
@@ -96,7 +97,8 @@ class MusclesWindow(FileActions, EditActions, DocumentWindow):
         self.table.verticalHeader().setDefaultSectionSize(24)
         self.table.setWordWrap(False)
         self.table.horizontalHeader().setMinimumSectionSize(60)
-        self.model.modelReset.connect(lambda: self.table.setColumnWidth(0, 170))
+        self.model.modelReset.connect(self._size_columns)
+        self._size_columns()
         self.model.modelReset.connect(self._selection_hooks)
 
         from .params import FiberTypeParamsPanel
@@ -205,22 +207,18 @@ class MusclesWindow(FileActions, EditActions, DocumentWindow):
         self.strategy_group = QActionGroup(self)
         self.strategy_actions = {}
         for key, (label, _o) in RECRUITMENT.items():
-            a = QAction(label, self, checkable=True)
-            a.setObjectName("strategy:" + key)
-            a.setToolTip(helptexts.STRATEGIES[key])
+            a = self._action(rs, label, lambda k=key: self.set_recruitment(k), None, helptexts.STRATEGIES[key],
+                             name="strategy:" + key)
+            a.setCheckable(True)
             a.setStatusTip(helptexts.STRATEGIES[key][:120])
-            a.triggered.connect(lambda _c=False, k=key: self.set_recruitment(k))
             self.strategy_group.addAction(a)
-            rs.addAction(a)
             self.strategy_actions[key] = a
         rs.setToolTipsVisible(True)
         out = mo.addMenu("Additional &Outputs")
         self.output_actions = {}
         for key, label in OUTPUTS.items():
-            a = QAction(label, self, checkable=True)
-            a.setObjectName("output:" + key)
-            a.triggered.connect(lambda _c=False, k=key: self.toggle_output(k))
-            out.addAction(a)
+            a = self._action(out, label, lambda k=key: self.toggle_output(k), None, name="output:" + key)
+            a.setCheckable(True)
             self.output_actions[key] = a
         mo.addSeparator()
         self.act_export = self._action(mo, "&Export Model…", self.export_model, "Ctrl+E",
@@ -265,6 +263,14 @@ class MusclesWindow(FileActions, EditActions, DocumentWindow):
                 tb.addAction(a)
 
     # -------------------------------------------------------------- state
+    def _size_columns(self):
+        """The name column wide enough for names; every other column at least
+        as wide as its header ('S (PCSA/units)' is what refusals call it)."""
+        h = self.table.horizontalHeader()
+        self.table.setColumnWidth(0, 170)
+        for c in range(1, self.model.columnCount()):
+            self.table.setColumnWidth(c, max(h.defaultSectionSize(), h.sectionSizeHint(c)))
+
     def _update_labels(self):
         ftp = self.mdb.fiber_type_db.path or self.mdb.fiber_type_path or "(none)"
         shown = self.mdb.fiber_type_path or ftp
@@ -309,9 +315,9 @@ class MusclesWindow(FileActions, EditActions, DocumentWindow):
     def _document_changed(self, changes):
         self.show_database(new=any(c.kind == "reset" for c in changes))
 
-    def run(self, command) -> str | None:
+    def run(self, command, labels=None) -> str | None:
         """Apply *command* and push it; None, or the refusal (shown in the status bar)."""
-        err = super().run(command)
+        err = super().run(command, labels)
         if err is None and command.message:
             self.statusBar().showMessage(command.message, 10000)
             self.prompts.info("Apportioning", command.message)
@@ -323,8 +329,7 @@ class MusclesWindow(FileActions, EditActions, DocumentWindow):
             try:
                 P, N = parse_fraction_units(text, self.mdb.muscles[row].label, ft)
             except VMError as e:
-                self.statusBar().showMessage(str(e), 10000)
-                return str(e)
+                return self.refuse(self.refusal_text(e))
             cmd = C.SetAllocation(self.mdb, row, ft, P, None if N == -1 else N)
         else:
             cmd = C.SetMuscleField(self.mdb, row, key, text)
