@@ -36,7 +36,7 @@ VM_INLINE void cascade_a(double *fint, double *feff, double g0, double sl, doubl
 VM_INLINE void cascade(double *fint, double *feff, double g0, double sl, double T, double tau)
 {
     double x = tau / T;
-    cascade_a(fint, feff, g0, sl, T, tau, x, exp(-x));
+    cascade_a(fint, feff, g0, sl, T, tau, x, vm_exp(-x));
 }
 
 /* a decay reusable by the next piece of the same length: T, x = tau/T, exp(-x)
@@ -55,7 +55,7 @@ VM_INLINE void cascade_m(double *fint, double *feff, double g0, double sl, doubl
     T = rise ? Trise : Tfall;
     if (T < VM_TF_MIN) T = VM_TF_MIN;
     if (T == dk->T) { x = dk->x; a = dk->a; }
-    else { x = tau / T; a = exp(-x); }
+    else { x = tau / T; a = vm_exp(-x); }
     cascade_a(&fi, &fe, g0, sl, T, tau, x, a);
     d1 = fi - fe;
     if ((d1 >= 0.0) == rise) {
@@ -92,8 +92,8 @@ VM_INLINE double af_from_x(double x, double nf, double *om, double *q, double *l
     *lz = log(x);
     arg = nf * *lz;
     if (arg > VM_EXP_MAX) arg = VM_EXP_MAX;
-    *q = exp(arg);
-    *om = exp(-*q);
+    *q = vm_exp(arg);
+    *om = vm_exp(-*q);
     return 1.0 - *om;
 }
 
@@ -119,7 +119,21 @@ VM_INLINE double unit_af(int bc, double fe, double Su, double Yu, double leff,
 typedef struct {
     const double *tp;
     double tfr, tf2, tf3, tf4, nf_t, inv_t, fmin;
+    int hs, hy;               /* the type has sag, yield */
+    double Ya, Yn;            /* Y over the interval (its middle), at its end */
+    double iTS, eS, aS1, aS2; /* sag: 1/TS, exp(-tau/TS), its two targets */
+    double eL;                /* effective length: 2 tau/TL */
+    double fenv_a, fenv_n;    /* FES: f/f0.5 over the interval, at its end */
+    double dnf_t, dY;         /* dnf_t/dL, dY/dt at the end */
 } type_consts;
+
+/* what one unit pass advances the units over, the same for every unit */
+typedef struct {
+    int bc, fes, nc, use_cache, same;     /* same: tau1 == tau2 */
+    double tau1, tau2, tau, ua, uk, ub, su1, su2, L, Lc, dLc, dl, tx, f_adv, f_new;
+    double uon_n;                         /* FES: 1 while U > 0 at the end */
+    double Ueff, D, dD, dUe;              /* Natural Continuous (SPEC 3) */
+} pass_in;
 
 /* A natural strategy's unit (f_int, f_eff) over one piece of linear
  * activation ua -> ub of length tau: the envelope target linear in time, its
@@ -176,7 +190,7 @@ VM_INLINE double ueff_advance(double Ueff, double ua, double ub, double tau)
 {
     double TU = 0.5 * (ua + ub) >= Ueff ? VM_TU_RISE : VM_TU_FALL;
     double sT = (ub - ua) / tau * TU;
-    return (Ueff - (ua - sT)) * exp(-tau / TU) + ub - sT;
+    return (Ueff - (ua - sT)) * vm_exp(-tau / TU) + ub - sT;
 }
 
 /* ---- stage 1: FL per fiber type at L (re-evaluated when L has moved more
@@ -267,7 +281,361 @@ static void yield_along(const vm_model *m, double hh, double vb, double *Yw)
     }
 }
 
-/* ---- the unit side of one step (one pass over the units) ----
+/* ---- stage 4: Af = 1 - exp(-x^nf) (SPEC 4) of nu units from the argument
+ * x = U[4j] and the exponent nf = U[4j + 1] (x <= 0: Af = 0), as af_from_x computes it:
+ * U[4j..] = Af, 1 - Af, nf x^nf, x^nf (ln x - 1). One transcendental function
+ * per loop, so that the units' calls overlap (log -> exp -> exp of one unit
+ * in series wait on each other) */
+static void af_pass(double *U, int nu)
+{
+    int j;
+    for (j = 0; j < nu; j++)       /* ln x (kept in U[4j + 3]) */
+        if (U[4 * j] > 0.0) U[4 * j + 3] = log(U[4 * j]);
+    for (j = 0; j < nu; j++)       /* q = x^nf = exp(nf ln x) (U[4j + 2]) */
+        if (U[4 * j] > 0.0) {
+            double arg = U[4 * j + 1] * U[4 * j + 3];
+            if (arg > VM_EXP_MAX) arg = VM_EXP_MAX;
+            U[4 * j + 2] = vm_exp(arg);
+        }
+    for (j = 0; j < nu; j++) {     /* 1 - Af = exp(-q) */
+        double *u = U + 4 * j;
+        if (u[0] > 0.0) {
+            double nf = u[1], q = u[2], lz = u[3], om = vm_exp(-q);
+            u[0] = 1.0 - om;
+            u[1] = om;
+            u[2] = q * nf;
+            u[3] = q * (lz - 1.0);
+        } else {
+            u[0] = 0.0;
+            u[1] = 1.0;
+            u[2] = 0.0;
+            u[3] = 0.0;
+        }
+    }
+}
+
+/* the per-type constants of fiber type i for one unit pass */
+static void type_setup(const vm_model *m, int i, const pass_in *p, const double *A,
+                       type_consts *tc)
+{
+    const double *tp = m->TP + i * VM_NTP;
+    const double Lc = p->Lc;
+    double dn;
+    tc->tp = tp;
+    tc->hs = tp[VM_T_HASSAG] > 0.5;
+    tc->hy = tp[VM_T_HASYIELD] > 0.5;
+    tc->Ya = A[2 * m->nt + i];
+    tc->Yn = A[(VM_UNIT_OFF + 2) * m->nt + 4 * m->nu + i];   /* Y at the end (yield_prepare) */
+    tc->tfr = tp[VM_T_TF1] * Lc * Lc;
+    tc->tf2 = tp[VM_T_TF2];
+    tc->tf3 = tp[VM_T_TF3] / Lc;
+    tc->tf4 = tp[VM_T_TF4] / Lc;
+    tc->nf_t = vm_type_nf(tp, Lc, &dn);
+    tc->dnf_t = dn * p->dLc;
+    tc->dY = A[3 * m->nt + i];
+    tc->inv_t = 1.0 / (tp[VM_T_AF] * tc->nf_t);
+    tc->iTS = tc->hs ? 1.0 / tp[VM_T_TS] : 0.0;
+    tc->eS = tc->hs ? vm_exp(-p->tau * tc->iTS) : 1.0;
+    tc->aS1 = tp[VM_T_AS1];
+    tc->aS2 = tp[VM_T_AS2];
+    tc->eL = 2.0 * p->tau / tp[VM_T_TL];
+    tc->fmin = tp[VM_T_FMIN];
+    tc->fenv_a = tc->fenv_n = 0.0;
+    if (p->fes) {
+        tc->fenv_a = p->f_adv / tp[VM_T_F05];
+        if (tc->fenv_a < 0.0) tc->fenv_a = 0.0;
+        tc->fenv_n = p->f_new / tp[VM_T_F05];
+        if (tc->fenv_n < 0.0) tc->fenv_n = 0.0;
+    }
+}
+
+#define VM_RUN 32     /* units advanced together (consecutive, of one fiber type) */
+enum { VM_U_REST, VM_U_PLAIN, VM_U_OTHER };
+
+/* One unit's (f_int, f_eff) over the interval in the general case: a FES
+ * unit, a threshold crossing (advance_piece), a branch change within a piece
+ * (cascade_m). triseT, tfall: as advance_run finds them (not FES); *om: 1 - Af
+ * (for the effective length), updated where Af is re-evaluated. */
+static void advance_unit(const vm_model *m, const pass_in *p, const type_consts *tc, int j,
+                         double *fi, double *fe, double Su, double leff, double triseT,
+                         double tfall, double *om)
+{
+    const double *tp = tc->tp, thr = m->uthr[j], kk = m->ukk[j];
+    const double ua = p->ua, uk = p->uk, ub = p->ub, Lc = p->Lc;
+    decay dk = {0.0, 0.0, 1.0};
+    if (p->fes) {
+        /* the target is U itself; the rise time constant at the frequency
+         * (the fall branch's Af is 1 while U > 0 within a piece) */
+        double trT = tc->tfr + tc->tf2 * tc->fenv_a, tfT;
+        if (p->tau1 > 0.0) {
+            tfT = (tp[VM_T_TF3] + ((ua > 0.0 || uk > 0.0) ? tp[VM_T_TF4] : 0.0)) / Lc;
+            cascade_m(fi, fe, ua, p->su1, trT, tfT, p->tau1, &dk);
+        }
+        if (!p->same) dk.T = 0.0;
+        tfT = (tp[VM_T_TF3] + ((uk > 0.0 || ub > 0.0) ? tp[VM_T_TF4] : 0.0)) / Lc;
+        cascade_m(fi, fe, uk, p->su2, trT, tfT, p->tau2, &dk);
+    } else if (thr >= 1.0 || ((ua >= thr) == (uk >= thr) && (uk >= thr) == (ub >= thr))) {
+        /* no threshold crossing: advance_piece's cascades directly */
+        const int on = thr < 1.0 && uk >= thr;
+        const double trs = on ? triseT : tc->tfr;
+        if (p->tau1 > 0.0)
+            cascade_m(fi, fe, on ? tc->fmin + kk * (ua - thr) : 0.0, on ? kk * p->su1 : 0.0,
+                      trs, tfall, p->tau1, &dk);
+        if (!p->same) dk.T = 0.0;
+        cascade_m(fi, fe, on ? tc->fmin + kk * (uk - thr) : 0.0, on ? kk * p->su2 : 0.0,
+                  trs, tfall, p->tau2, &dk);
+    } else {
+        if (p->tau1 > 0.0)
+            advance_piece(p->bc, fi, fe, Su, tc->Ya, leff, ua, uk, p->su1, p->tau1, thr, kk,
+                          tc, triseT, tfall, &dk, om);
+        if (!p->same) dk.T = 0.0;
+        advance_piece(p->bc, fi, fe, Su, tc->Ya, leff, uk, ub, p->su2, p->tau2, thr, kk, tc,
+                      triseT, tfall, &dk, om);
+    }
+}
+
+/* ---- stage 3: the n units j0.. (one fiber type) over the interval (SPEC 4
+ * "rise and fall", sag, effective length) and the argument of each one's new
+ * Af. In steps over all n units, so that the units' divisions and
+ * exponentials overlap: the common unit stays on one branch of the cascade
+ * and needs one exp(-tau/T) (two when the two half steps differ by more than
+ * VM_TAU_NEAR); the others go through advance_unit ---- */
+static void advance_run(const vm_model *m, const pass_in *p, const type_consts *tc,
+                        int j0, int n, double *y, double *A)
+{
+    const int nt = m->nt, base = 3 + nt + 4 * j0, off = VM_UNIT_OFF * nt + 4 * j0;
+    const double *uthr = m->uthr + j0, *ukk = m->ukk + j0, *tp = tc->tp;
+    const double ua = p->ua, uk = p->uk, ub = p->ub, tau1 = p->tau1, tau2 = p->tau2;
+    const int bc = p->bc, two = tau1 > 0.0;
+    /* tau2 within a relative VM_TAU_NEAR of tau1 (the steps of one interval,
+     * input times a few ulps off a regular grid): the second piece's
+     * exponent x2 = x1 (1 + rel) and decay exp(-x2) = exp(-x1) exp(-x1 rel)
+     * from the first's, |x1 rel| <= 1e-6 */
+    const int near = two && fabs(tau2 - tau1) <= VM_TAU_NEAR * tau1;
+    const double rel = near ? (tau2 - tau1) / tau1 : 0.0;
+    double fi[VM_RUN], fe[VM_RUN], om[VM_RUN], trs[VM_RUN], tfa[VM_RUN], T[VM_RUN];
+    double x1[VM_RUN], x2[VM_RUN], a1[VM_RUN], a2[VM_RUN];
+    int cls[VM_RUN], r;
+    /* a. the class of each unit; for the common one its time constants, the
+     * branch it starts on and the decay exponents tau/T */
+    for (r = 0; r < n; r++) {
+        const int k = base + 4 * r, ku = off + 4 * r;
+        const double fint = y[k], feff = y[k + 1], thr = uthr[r];
+        double af, Tt;
+        fi[r] = fint;
+        fe[r] = feff;
+        om[r] = 1.0;
+        trs[r] = tfa[r] = 0.0;
+        cls[r] = VM_U_OTHER;
+        if (p->fes) continue;
+        if (fint == 0.0 && feff == 0.0
+            && (thr >= 1.0 || (ua < thr && uk < thr && ub < thr))) {
+            /* at rest and not recruited over the interval: stays 0 */
+            fi[r] = 0.0;
+            fe[r] = 0.0;
+            cls[r] = VM_U_REST;
+            continue;
+        }
+        if (p->use_cache) {
+            /* Af from the cache: linear in time and in L */
+            double rate = A[ku + 3] * p->tx;
+            af = A[ku] + rate;
+            om[r] = A[ku + 1] - rate;
+            if (!bc) af += A[ku + 2] * p->dl;
+        } else {
+            af = unit_af(bc, feff, tc->hs ? y[k + 2] : 1.0, tc->Ya, bc ? y[k + 3] : 1.0, tp,
+                         tc->nf_t, tc->inv_t, &om[r]);
+        }
+        tfa[r] = tc->tf3 + tc->tf4 * af;
+        /* the rise time constant frozen over the interval, at its middle */
+        trs[r] = (uk >= thr && thr < 1.0)
+                 ? tc->tfr + tc->tf2 * (tc->fmin + ukk[r] * (uk - thr)) : tc->tfr;
+        if (!(thr >= 1.0 || ((ua >= thr) == (uk >= thr) && (uk >= thr) == (ub >= thr))))
+            continue;     /* a threshold crossing */
+        Tt = fint - feff >= 0.0 ? trs[r] : tfa[r];
+        if (Tt < VM_TF_MIN) Tt = VM_TF_MIN;
+        T[r] = Tt;
+        x1[r] = tau1 / Tt;
+        x2[r] = near ? x1[r] + x1[r] * rel : tau2 / Tt;
+        cls[r] = VM_U_PLAIN;
+    }
+    /* b. the decays exp(-tau/T) */
+    for (r = 0; r < n; r++) {
+        if (cls[r] != VM_U_PLAIN) continue;
+        a1[r] = two ? vm_exp(-x1[r]) : 1.0;
+        if (near) {
+            double d = x1[r] * rel;
+            a2[r] = d == 0.0 ? a1[r] : a1[r] * (1.0 - d * (1.0 - 0.5 * d));
+        } else {
+            a2[r] = vm_exp(-x2[r]);
+        }
+    }
+    /* c. the cascades on the branch the unit starts on (the envelope target
+     * linear in time in each piece); a unit whose f_int - f_eff changes sign
+     * within a piece is left to d. */
+    for (r = 0; r < n; r++) {
+        const double thr = uthr[r], kk = ukk[r];
+        double fir = fi[r], fer = fe[r];
+        int rise, on;
+        if (cls[r] != VM_U_PLAIN) continue;
+        rise = fir - fer >= 0.0;
+        on = thr < 1.0 && uk >= thr;
+        if (two) {
+            cascade_a(&fir, &fer, on ? tc->fmin + kk * (ua - thr) : 0.0,
+                      on ? kk * p->su1 : 0.0, T[r], tau1, x1[r], a1[r]);
+            if ((fir - fer >= 0.0) != rise) { cls[r] = VM_U_OTHER; continue; }
+        }
+        cascade_a(&fir, &fer, on ? tc->fmin + kk * (uk - thr) : 0.0, on ? kk * p->su2 : 0.0,
+                  T[r], tau2, x2[r], a2[r]);
+        if ((fir - fer >= 0.0) != rise) { cls[r] = VM_U_OTHER; continue; }
+        fi[r] = fir;
+        fe[r] = fer;
+    }
+    /* d. the others, from the state at the start */
+    for (r = 0; r < n; r++) {
+        const int k = base + 4 * r;
+        if (cls[r] != VM_U_OTHER) continue;
+        advance_unit(m, p, tc, j0 + r, &fi[r], &fe[r], tc->hs ? y[k + 2] : 1.0,
+                     bc ? y[k + 3] : 1.0, trs[r], tfa[r], &om[r]);
+    }
+    /* e. sag, effective length, the argument of the new Af */
+    for (r = 0; r < n; r++) {
+        const int k = base + 4 * r, ku = off + 4 * r;
+        const double feff = y[k + 1], fer = fe[r];
+        double S = y[k + 2], Su, fa;
+        y[k] = fi[r];
+        y[k + 1] = fer;
+        /* sag (SPEC 4): the target switches where f_eff crosses 0.1 */
+        if (tc->hs) {
+            int on = p->fes ? tc->fenv_a > VM_SAG_SWITCH : feff >= VM_SAG_SWITCH;
+            double aSx = on ? tc->aS2 : tc->aS1;
+            if (!p->fes && on != (fer >= VM_SAG_SWITCH)) {
+                double ts = p->tau * (VM_SAG_SWITCH - feff) / (fer - feff);
+                S = aSx + (S - aSx) * vm_exp(-ts * tc->iTS);
+                aSx = on ? tc->aS1 : tc->aS2;
+                S = aSx + (S - aSx) * vm_exp(-(p->tau - ts) * tc->iTS);
+            } else {
+                S = aSx + (S - aSx) * tc->eS;
+            }
+            y[k + 2] = S;
+        }
+        /* effective length (Brown & Cheng): Leff' = (L - Leff)^3/(TL (1 - Af)),
+         * exact for frozen L and Af */
+        if (bc) {
+            double e = p->L - y[k + 3], omr = om[r] > VM_U_OFF ? om[r] : VM_U_OFF;
+            /* L - e / sqrt(1 + e^2 eL/(1 - Af)), one division */
+            y[k + 3] = p->L - e * sqrt(omr / (omr + e * e * tc->eL));
+        }
+        /* the argument of the new state's Af (Af itself in af_pass) */
+        Su = tc->hs ? S : 1.0;
+        fa = p->fes ? tc->fenv_n : fer;
+        if (fa <= 0.0 || Su <= 0.0 || tc->Yn <= 0.0) {
+            A[ku] = 0.0;     /* Af = 0 and all its derivatives vanish */
+            continue;
+        }
+        if (bc) {
+            double Leff = y[k + 3], dn;
+            double nfu = vm_type_nf(tp, Leff > VM_LCLAMP_LO ? Leff : VM_LCLAMP_LO, &dn);
+            A[ku] = tc->Yn * Su * fa / (tp[VM_T_AF] * nfu);
+            A[ku + 1] = nfu;
+        } else {
+            A[ku] = tc->Yn * Su * fa * tc->inv_t;
+            A[ku + 1] = tc->nf_t;
+        }
+    }
+}
+
+/* ---- stage 5: at the new state, the rates of the n units j0.. (one fiber
+ * type, SPEC 4), the next cache's dAf/dL, dAf/dt (A[ku + 2], A[ku + 3]) and
+ * the type's force coefficients, sums over its units (SPEC 4 "CE force"; see
+ * units_pass) ---- */
+static void rates_run(const vm_model *m, const pass_in *p, const type_consts *tc, int j0,
+                      int n, const double *y, double *A, double *dA, double *C, double *dC)
+{
+    const int nt = m->nt, i = m->ut[j0], base = 3 + nt + 4 * j0;
+    const int off = VM_UNIT_OFF * nt + 4 * j0;
+    const double *uthr = m->uthr + j0, *ukk = m->ukk + j0, *up = m->up + j0;
+    const int bc = p->bc, fes = p->fes, nc = p->nc, hs = tc->hs, hy = tc->hy;
+    const double ub = p->ub, dYn = tc->dY / tc->Yn, dnf_t = tc->dnf_t, iTS = tc->iTS;
+    const double Ueff = p->Ueff, D = p->D, dD = p->dD, dUe = p->dUe;
+    const double Tfes = fes ? (tc->tp[VM_T_TF3] + tc->tp[VM_T_TF4] * p->uon_n) / p->Lc : 0.0;
+    /* the sums in locals (added to in A, each unit would wait on the store of
+     * the one before) */
+    double sA = A[i], sdA = dA[i], sAt = A[nt + i], sC = C[i], sdC = dC[i], sCt = C[nt + i];
+    int r;
+    for (r = 0; r < n; r++) {
+        const int k = base + 4 * r, ku = off + 4 * r;
+        double qn = A[ku + 2], af, om, dq, aL, fint, feff, S, thr, Tf, dfe, dsy, daf, pj;
+        if (qn == 0.0) continue;    /* no Af */
+        af = A[ku];
+        om = A[ku + 1];
+        dq = om * qn;
+        aL = bc ? 0.0 : om * A[ku + 3] * dnf_t;
+        fint = y[k];
+        feff = y[k + 1];
+        S = y[k + 2];
+        thr = uthr[r];
+        if (fint - feff >= 0.0) {
+            double fenv;
+            if (fes) fenv = tc->fenv_n;
+            else if (ub >= thr && thr < 1.0) fenv = tc->fmin + ukk[r] * (ub - thr);
+            else fenv = 0.0;
+            Tf = tc->tfr + tc->tf2 * fenv;
+        } else if (fes) {
+            Tf = Tfes;
+        } else {
+            Tf = tc->tf3 + tc->tf4 * af;
+        }
+        if (Tf < VM_TF_MIN) Tf = VM_TF_MIN;
+        /* dAf/dt through S and Y (dAf/dS = dq/S, dAf/dY = dq/Y) and, but for
+         * FES (Af from f), f_eff: dq/f_eff df_eff/dt, df_eff/dt = (f_int - f_eff)/Tf */
+        dsy = 0.0;
+        if (hs) {
+            int on = fes ? tc->fenv_n > VM_SAG_SWITCH : feff >= VM_SAG_SWITCH;
+            double aSx = on ? tc->aS2 : tc->aS1;
+            dsy = dq / S * (aSx - S) * iTS;
+        }
+        if (hy) dsy += dq * dYn;
+        dfe = 0.0;
+        if (fes) {
+            dfe = (fint - feff) / Tf;
+            daf = dsy;
+        } else {
+            daf = dq * (fint - feff) / (feff * Tf) + dsy;
+        }
+        A[ku + 2] = aL;
+        A[ku + 3] = daf;
+        if (nc && Ueff < thr) continue;
+        pj = up[r];
+        if (fes) {
+            sA += feff * pj * af;
+            sdA += feff * pj * aL;
+            sC += pj * af;
+            sdC += pj * aL;
+            sAt += pj * (dfe * af + feff * dsy);
+            sCt += pj * dsy;
+        } else if (nc) {
+            double w = Ueff * (Ueff - thr) / D;
+            double dw = ((Ueff - thr) / D + Ueff * (1.0 / D - (Ueff - thr) * dD / (D * D))) * dUe;
+            sA += w * af;
+            sdA += w * aL;
+            sAt += w * daf + dw * af;
+        } else {
+            sA += af * pj;
+            sdA += aL * pj;
+            sAt += daf * pj;
+        }
+    }
+    A[i] = sA;
+    dA[i] = sdA;
+    A[nt + i] = sAt;
+    C[i] = sC;
+    dC[i] = sdC;
+    C[nt + i] = sCt;
+}
+
+/* ---- the unit side of one step (one pass over the units: stages 1, 2,
+ * then 3, 4, 5 for each run of consecutive units of one fiber type) ----
  * 1. Advance Y, Ueff and every unit's filters over tau = tau1 + tau2 with
  *    (L, V) frozen, the activation linear ua -> uk over tau1 (up to the
  *    sample between two steps), then uk -> ub over tau2, time constants
@@ -285,269 +653,65 @@ static void units_pass(const vm_model *m, double tau1, double tau2, double L, do
                        double *y, double *A, double *dA, double *C, double *dC,
                        int use_cache, double Lref, double tx)
 {
-    const int strat = m->strat, nt = m->nt, nu = m->nu, base = 3 + nt;
-    const int off = VM_UNIT_OFF * nt, oyn = (VM_UNIT_OFF + 2) * nt + 4 * nu;
-    const int bc = strat == VM_S_BC, fes = strat == VM_S_FES, nc = strat == VM_S_NC;
-    const double tau = tau1 + tau2, dl = L - Lref;
-    const double *uthr = m->uthr;
+    const int strat = m->strat, nt = m->nt, nu = m->nu, off = VM_UNIT_OFF * nt;
+    const int nc = strat == VM_S_NC;
+    const double tau = tau1 + tau2;
     const int *ut = m->ut;
-    double dLc, Lc, D = 1.0, dD = 0.0, dUe = 0.0, Ueff = 0.0;
-    double Ya = 1.0, Yn = 1.0, dY = 0.0, dnf_t = 0.0, eS = 1.0, aS1 = 0.0, aS2 = 0.0;
-    double iTS = 0.0, eL = 0.0, fenv_a = 0.0, fenv_n = 0.0;
-    double uon_n = ub > 0.0 ? 1.0 : 0.0, su1, su2;
-    int hs = 0, hy = 0, icur = -1, same = tau1 == tau2, i, j;
-    type_consts tc;
-    const double *tp = m->TP;
+    double dLc, Lc;
+    int i, j, j1;
+    pass_in p;
 
     Lc = vm_clampL(L, &dLc);
-    tc.tp = m->TP; tc.tfr = tc.tf2 = tc.tf3 = tc.tf4 = 0.0;
-    tc.nf_t = 1.0; tc.inv_t = 1.0; tc.fmin = 0.0;
     for (i = 0; i < 2 * nt; i++) { A[i] = 0.0; dA[i] = 0.0; C[i] = 0.0; dC[i] = 0.0; }
     fl_update(m, L, Lc, dLc, A);
     yield_prepare(m, V, tau1, tau2, y, A);
+    p.bc = strat == VM_S_BC;
+    p.fes = strat == VM_S_FES;
+    p.nc = nc;
+    p.use_cache = use_cache;
+    p.same = tau1 == tau2;
+    p.tau1 = tau1;
+    p.tau2 = tau2;
+    p.tau = tau;
+    p.ua = ua;
+    p.uk = uk;
+    p.ub = ub;
+    p.su1 = tau1 > 0.0 ? (uk - ua) / tau1 : 0.0;
+    p.su2 = (ub - uk) / tau2;
+    p.L = L;
+    p.Lc = Lc;
+    p.dLc = dLc;
+    p.dl = L - Lref;
+    p.tx = tx;
+    p.f_adv = f_adv;
+    p.f_new = f_new;
+    p.uon_n = ub > 0.0 ? 1.0 : 0.0;
+    p.Ueff = 0.0;
+    p.D = 1.0;
+    p.dD = 0.0;
+    p.dUe = 0.0;
     /* Natural Continuous: Ueff' = (U - Ueff)/T_U exactly over the two pieces */
     if (nc) {
-        double TU;
-        Ueff = y[2];
+        double Ueff = y[2], TU;
         if (tau1 > 0.0) Ueff = ueff_advance(Ueff, ua, uk, tau1);
         Ueff = ueff_advance(Ueff, uk, ub, tau2);
         y[2] = Ueff;
-        D = vm_nc_denominator(Ueff, uthr, nu, &dD);
+        p.Ueff = Ueff;
+        p.D = vm_nc_denominator(Ueff, m->uthr, nu, &p.dD);
         TU = ub >= Ueff ? VM_TU_RISE : VM_TU_FALL;
-        dUe = (ub - Ueff) / TU;
+        p.dUe = (ub - Ueff) / TU;
     }
-    su1 = tau1 > 0.0 ? (uk - ua) / tau1 : 0.0;
-    su2 = (ub - uk) / tau2;
-    /* ---- 1. advance every unit; the argument of its new Af ---- */
-    for (j = 0; j < nu; j++) {
-        const int k = base + 4 * j, ku = off + 4 * j;
-        double fint, feff, S, thr, kk, om = 1.0, fi, fe, Su, fa;
-        decay dk;
-        i = ut[j];
-        if (i != icur) {
-            icur = i;
-            tp = m->TP + i * VM_NTP;
-            tc.tp = tp;
-            hs = tp[VM_T_HASSAG] > 0.5;
-            hy = tp[VM_T_HASYIELD] > 0.5;
-            Ya = A[2 * nt + i];
-            Yn = A[oyn + i];
-            tc.tfr = tp[VM_T_TF1] * Lc * Lc;
-            tc.tf2 = tp[VM_T_TF2];
-            tc.tf3 = tp[VM_T_TF3] / Lc;
-            tc.tf4 = tp[VM_T_TF4] / Lc;
-            tc.nf_t = vm_type_nf(tp, Lc, &dnf_t);
-            tc.inv_t = 1.0 / (tp[VM_T_AF] * tc.nf_t);
-            iTS = hs ? 1.0 / tp[VM_T_TS] : 0.0;
-            eS = hs ? exp(-tau * iTS) : 1.0;
-            aS1 = tp[VM_T_AS1];
-            aS2 = tp[VM_T_AS2];
-            eL = 2.0 * tau / tp[VM_T_TL];
-            tc.fmin = tp[VM_T_FMIN];
-            if (fes) {
-                fenv_a = f_adv / tp[VM_T_F05];
-                if (fenv_a < 0.0) fenv_a = 0.0;
-                fenv_n = f_new / tp[VM_T_F05];
-                if (fenv_n < 0.0) fenv_n = 0.0;
-            }
-        }
-        fint = y[k];
-        feff = y[k + 1];
-        S = y[k + 2];
-        thr = uthr[j];
-        kk = m->ukk[j];   /* the envelope's slope in U */
-        fi = fint;
-        fe = feff;
-        dk.T = 0.0; dk.x = 0.0; dk.a = 1.0;
-        if (fes) {
-            /* the target is U itself; the rise time constant at the frequency
-             * (the fall branch's Af is 1 while U > 0 within a piece) */
-            double trT = tc.tfr + tc.tf2 * fenv_a, tfT;
-            if (tau1 > 0.0) {
-                tfT = (tp[VM_T_TF3] + ((ua > 0.0 || uk > 0.0) ? tp[VM_T_TF4] : 0.0)) / Lc;
-                cascade_m(&fi, &fe, ua, su1, trT, tfT, tau1, &dk);
-            }
-            if (!same) dk.T = 0.0;
-            tfT = (tp[VM_T_TF3] + ((uk > 0.0 || ub > 0.0) ? tp[VM_T_TF4] : 0.0)) / Lc;
-            cascade_m(&fi, &fe, uk, su2, trT, tfT, tau2, &dk);
-        } else if (fint == 0.0 && feff == 0.0
-                   && (thr >= 1.0 || (ua < thr && uk < thr && ub < thr))) {
-            /* at rest and not recruited over the interval: stays 0 */
-            fi = 0.0;
-            fe = 0.0;
-        } else {
-            double leff = bc ? y[k + 3] : 1.0, af, tfall, triseT;
-            Su = hs ? S : 1.0;
-            if (use_cache) {
-                double rate = A[ku + 3] * tx;
-                af = A[ku] + rate;
-                om = A[ku + 1] - rate;
-                if (!bc) af += A[ku + 2] * dl;
-            } else {
-                af = unit_af(bc, feff, Su, Ya, leff, tp, tc.nf_t, tc.inv_t, &om);
-            }
-            tfall = tc.tf3 + tc.tf4 * af;
-            /* the rise time constant frozen over the interval, at its middle */
-            triseT = (uk >= thr && thr < 1.0) ? tc.tfr + tc.tf2 * (tc.fmin + kk * (uk - thr))
-                                              : tc.tfr;
-            if (thr >= 1.0 || ((ua >= thr) == (uk >= thr) && (uk >= thr) == (ub >= thr))) {
-                /* the common case, no threshold crossing: advance_piece's
-                 * cascades directly */
-                const int on = thr < 1.0 && uk >= thr;
-                const double trs = on ? triseT : tc.tfr;
-                if (tau1 > 0.0)
-                    cascade_m(&fi, &fe, on ? tc.fmin + kk * (ua - thr) : 0.0,
-                              on ? kk * su1 : 0.0, trs, tfall, tau1, &dk);
-                if (!same) dk.T = 0.0;
-                cascade_m(&fi, &fe, on ? tc.fmin + kk * (uk - thr) : 0.0,
-                          on ? kk * su2 : 0.0, trs, tfall, tau2, &dk);
-            } else {
-                if (tau1 > 0.0)
-                    advance_piece(bc, &fi, &fe, Su, Ya, leff, ua, uk, su1, tau1, thr, kk,
-                                  &tc, triseT, tfall, &dk, &om);
-                if (!same) dk.T = 0.0;
-                advance_piece(bc, &fi, &fe, Su, Ya, leff, uk, ub, su2, tau2, thr, kk, &tc,
-                              triseT, tfall, &dk, &om);
-            }
-        }
-        y[k] = fi;
-        y[k + 1] = fe;
-        /* sag (SPEC 4): the target switches where f_eff crosses 0.1 */
-        if (hs) {
-            int on = fes ? fenv_a > VM_SAG_SWITCH : feff >= VM_SAG_SWITCH;
-            double aSx = on ? aS2 : aS1;
-            if (!fes && on != (fe >= VM_SAG_SWITCH)) {
-                double ts = tau * (VM_SAG_SWITCH - feff) / (fe - feff);
-                S = aSx + (S - aSx) * exp(-ts * iTS);
-                aSx = on ? aS1 : aS2;
-                S = aSx + (S - aSx) * exp(-(tau - ts) * iTS);
-            } else {
-                S = aSx + (S - aSx) * eS;
-            }
-            y[k + 2] = S;
-        }
-        /* effective length (Brown & Cheng): Leff' = (L - Leff)^3/(TL (1 - Af)),
-         * exact for frozen L and Af */
-        if (bc) {
-            double e = L - y[k + 3];
-            y[k + 3] = L - e / sqrt(1.0 + e * e * eL / (om > VM_U_OFF ? om : VM_U_OFF));
-        }
-        /* the argument of the new state's Af (Af itself in a tight loop below) */
-        Su = hs ? S : 1.0;
-        fa = fes ? fenv_n : fe;
-        if (fa <= 0.0 || Su <= 0.0 || Yn <= 0.0) {
-            A[ku] = 0.0;     /* Af = 0 and all its derivatives vanish */
-            continue;
-        }
-        if (bc) {
-            double Leff = y[k + 3], dn;
-            double nfu = vm_type_nf(tp, Leff > VM_LCLAMP_LO ? Leff : VM_LCLAMP_LO, &dn);
-            A[ku] = Yn * Su * fa / (tp[VM_T_AF] * nfu);
-            A[ku + 1] = nfu;
-        } else {
-            A[ku] = Yn * Su * fa * tc.inv_t;
-            A[ku + 1] = tc.nf_t;
-        }
-    }
-    /* ---- 2. Af = 1 - exp(-x^nf): A[ku..] = Af, 1 - Af, nf x^nf, x^nf (ln x - 1) ---- */
-    for (j = 0; j < nu; j++) {
-        const int ku = off + 4 * j;
-        double x = A[ku];
-        if (x > 0.0) {
-            double nfu = A[ku + 1], om, q, lz;
-            double af = af_from_x(x, nfu, &om, &q, &lz);
-            A[ku] = af;
-            A[ku + 1] = om;
-            A[ku + 2] = q * nfu;
-            A[ku + 3] = q * (lz - 1.0);
-        } else {
-            A[ku] = 0.0;
-            A[ku + 1] = 1.0;
-            A[ku + 2] = 0.0;
-            A[ku + 3] = 0.0;
-        }
-    }
-    /* ---- 3. rates of the unit states, the cache and the aggregates ---- */
-    icur = -1;
-    for (j = 0; j < nu; j++) {
-        const int k = base + 4 * j, ku = off + 4 * j;
-        double qn, af, om, dq, aL, fint, feff, S, thr, Tf, dfe, dsy, daf, p;
-        i = ut[j];
-        if (i != icur) {
-            icur = i;
-            tp = m->TP + i * VM_NTP;
-            hs = tp[VM_T_HASSAG] > 0.5;
-            hy = tp[VM_T_HASYIELD] > 0.5;
-            Yn = A[oyn + i];
-            dY = A[3 * nt + i];
-            tc.tfr = tp[VM_T_TF1] * Lc * Lc;
-            tc.tf2 = tp[VM_T_TF2];
-            tc.tf3 = tp[VM_T_TF3] / Lc;
-            tc.tf4 = tp[VM_T_TF4] / Lc;
-            tc.nf_t = vm_type_nf(tp, Lc, &dnf_t);
-            dnf_t *= dLc;
-            iTS = hs ? 1.0 / tp[VM_T_TS] : 0.0;
-            aS1 = tp[VM_T_AS1];
-            aS2 = tp[VM_T_AS2];
-            tc.fmin = tp[VM_T_FMIN];
-            if (fes) {
-                fenv_n = f_new / tp[VM_T_F05];
-                if (fenv_n < 0.0) fenv_n = 0.0;
-            }
-        }
-        qn = A[ku + 2];
-        if (qn == 0.0) continue;    /* no Af */
-        af = A[ku];
-        om = A[ku + 1];
-        dq = om * qn;
-        aL = bc ? 0.0 : om * A[ku + 3] * dnf_t;
-        fint = y[k];
-        feff = y[k + 1];
-        S = y[k + 2];
-        thr = uthr[j];
-        if (fint - feff >= 0.0) {
-            double fenv;
-            if (fes) fenv = fenv_n;
-            else if (ub >= thr && thr < 1.0) fenv = tc.fmin + m->ukk[j] * (ub - thr);
-            else fenv = 0.0;
-            Tf = tc.tfr + tc.tf2 * fenv;
-        } else if (fes) {
-            Tf = (tp[VM_T_TF3] + tp[VM_T_TF4] * uon_n) / Lc;
-        } else {
-            Tf = tc.tf3 + tc.tf4 * af;
-        }
-        if (Tf < VM_TF_MIN) Tf = VM_TF_MIN;
-        dfe = (fint - feff) / Tf;
-        dsy = 0.0;
-        if (hs) {
-            int on = fes ? fenv_n > VM_SAG_SWITCH : feff >= VM_SAG_SWITCH;
-            double aSx = on ? aS2 : aS1;
-            dsy = dq / S * (aSx - S) * iTS;
-        }
-        if (hy) dsy += dq / Yn * dY;
-        daf = fes ? dsy : dq / feff * dfe + dsy;
-        A[ku + 2] = aL;
-        A[ku + 3] = daf;
-        if (nc && Ueff < thr) continue;
-        p = m->up[j];
-        if (fes) {
-            A[i] += feff * p * af;
-            dA[i] += feff * p * aL;
-            C[i] += p * af;
-            dC[i] += p * aL;
-            A[nt + i] += p * (dfe * af + feff * dsy);
-            C[nt + i] += p * dsy;
-        } else if (nc) {
-            double w = Ueff * (Ueff - thr) / D;
-            double dw = ((Ueff - thr) / D + Ueff * (1.0 / D - (Ueff - thr) * dD / (D * D))) * dUe;
-            A[i] += w * af;
-            dA[i] += w * aL;
-            A[nt + i] += w * daf + dw * af;
-        } else {
-            A[i] += af * p;
-            dA[i] += aL * p;
-            A[nt + i] += daf * p;
-        }
+    /* ---- runs of consecutive units of one fiber type, each through
+     * 1. its filters over the interval and the argument of its new Af,
+     * 2. the new Af, 3. the rates, the next cache and the sums ---- */
+    for (j = 0; j < nu; j = j1) {
+        type_consts tr;
+        j1 = j + 1;
+        while (j1 < nu && j1 - j < VM_RUN && ut[j1] == ut[j]) j1++;
+        type_setup(m, ut[j], &p, A, &tr);
+        advance_run(m, &p, &tr, j, j1 - j, y, A);
+        af_pass(A + off + 4 * j, j1 - j);
+        rates_run(m, &p, &tr, j, j1 - j, y, A, dA, C, dC);
     }
 }
 
