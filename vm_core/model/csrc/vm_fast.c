@@ -974,13 +974,17 @@ static int plan_interval(const vm_model *m, double dt, double l0, double l1, dou
     if (plan[9] > 0.0) {
         hk = hmax / VM_IMPACT_F;
         plan[9] -= dt;
-        plan[10] = VM_IMPACT_F;
+    }
+    if (hk < hmax) {
+        plan[10] = hmax / hk;
     } else if (plan[10] > 1.0) {
-        /* after an impact window the step grows back by halves, one input
+        /* after a refinement window the step grows back by halves, one input
          * interval each (a full step at once, its force coefficients taken
-         * linear over a fast flight's length change, was 4.9e-2 F0 off) */
+         * linear over the window's fast changes, rang the fascicle on the
+         * tendon again or, after an impact, set it coasting 1.6e-3 L0/s too
+         * fast: 4.9e-2 F0 at the next impact) */
         plan[10] *= 0.5;
-        if (hk > hmax / plan[10]) hk = hmax / plan[10];
+        if (plan[10] > 1.0) hk = hmax / plan[10];
     }
     r = ceil(dt / hk - 1e-9);
     if (m->strat == VM_S_FES && f1 != f0) {

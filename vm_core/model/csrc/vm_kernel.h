@@ -109,8 +109,8 @@ extern "C" {
  *   [5] time from the unit filters to the end of the last step
  *   [6], [7] activation and frequency at the unit filters' time
  *   [8] flight regime time left (s; the tendon was slack within VM_FLIGHT_HOLD)
- *   [9] impact refinement time left (s)  [10] the impact refinement's factor
- *   (halved each input interval after the window)
+ *   [9] impact refinement time left (s)  [10] the last refinement's factor
+ *   hmax / step (halved each input interval after a window)
  * All zeros = a fresh state (unit filters synchronous with L, V).
  *
  * ---- the Af cache / work array (double[vm_cache_size]) ----
