@@ -313,6 +313,23 @@ def test_reference_mode_keeps_bdf_on_a_large_model(monkeypatch):
     assert err <= TOL, f"{err:.3g} F0 at t = {at:.4g} s"
 
 
+def test_reference_mode_succeeds_on_pieces_of_a_few_microseconds():
+    """Found by bench/accuracy_survey.py: the activation steps 0.016 -> 0.88
+    within one 0.5 ms row, crossing 14 thresholds, so the pieces between
+    restarts are a few us long (fascicle held near 1.74 L0). BDF, LSODA and
+    Radau all failed a 4 us piece from their first step of 1 us ("Required
+    step size is less than spacing between numbers"); the chain is retried
+    with a first step of 1 ns (model.FIRST_STEP_RETRY)."""
+    c = Case(db=shipped.HUMAN, types={"S": (0.3078720997680403, 14), "F": (0.6921279002319597, 5)},
+             mass=13.343144889628858, L0=0.9310024349348772, tendon_ratio=0.03398621000039517,
+             lmax=1.7732001604217529, Ur=0.3798898438674017, dt=0.0005, duration=0.46,
+             length={"kind": "hold", "center": 1.6489233908475405},
+             activation=[0.0, (0.1477890078175564, 0.18294549063395435, 0.04766642019764135),
+                         (0.207815398698421, 0.0, 0.9152911293613044), (0.017, 0.01, 1e-05)])
+    err, at = max_error(c, "natural-discrete")
+    assert err <= TOL, f"{err:.3g} F0 at t = {at:.4g} s"
+
+
 # ---- the known open failure (slack tendon caught up again), pinned ---------------
 
 SLACK_IMPACT_CASES = {

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import hashlib
 import math
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -362,23 +363,30 @@ class Model:
             d = min(1e-12 * max(1.0, abs(a), abs(b)), 0.25 * span)
             lo_hi[0], lo_hi[1] = a + d, b - d
             sol = None
-            for method, rate in REFERENCE_CHAIN(self.method, ny):
-                calls[0] = 0
-                calls[1] = int(20000 + rate * span)
-                calls[2] = method != "LSODA"
-                try:
-                    sol = solve_ivp(fun, (a, b), y, method=method, jac=jac, t_eval=t_eval,
-                                    rtol=self.rtol, atol=self.atol,
-                                    max_step=min(1e-3, dtmin, span),
-                                    first_step=min(1e-6, dtmin, span))
-                except _Stalled:
+            # the whole chain again with a first step of 1 ns if it fails: a piece
+            # of a few us between thresholds crossed within one row (an activation
+            # step), where every solver's first step of 1 us failed
+            for h0 in (min(1e-6, dtmin, span), min(FIRST_STEP_RETRY, span)):
+                for method, rate in REFERENCE_CHAIN(self.method, ny):
+                    calls[0] = 0
+                    calls[1] = int(20000 + rate * span)
+                    calls[2] = method != "LSODA"
+                    try:
+                        with warnings.catch_warnings():   # LSODA's notes on a failed try
+                            warnings.simplefilter("ignore", UserWarning)
+                            sol = solve_ivp(fun, (a, b), y, method=method, jac=jac,
+                                            t_eval=t_eval, rtol=self.rtol, atol=self.atol,
+                                            max_step=min(1e-3, dtmin, span), first_step=h0)
+                    except _Stalled:
+                        sol = None
+                        msg = f"no result within {calls[1]} right-hand side calls"
+                        continue
+                    if sol.status == 0 and sol.y.shape[1] == t_eval.shape[0]:
+                        break
+                    msg = sol.message
                     sol = None
-                    msg = f"no result within {calls[1]} right-hand side calls"
-                    continue
-                if sol.status == 0 and sol.y.shape[1] == t_eval.shape[0]:
+                if sol is not None:
                     break
-                msg = sol.message
-                sol = None
             if sol is None:
                 raise ModelError(f"reference solver failed between t = {a:.9g} s and "
                                  f"{b:.9g} s: {msg}")
@@ -391,6 +399,7 @@ class Model:
 
 
 SWITCH_MERGE = 1e-9     # s: input switches closer than this are one restart
+FIRST_STEP_RETRY = 1e-9  # s: the reference mode's first step when a piece failed at 1 us
 SPARSE_JAC_MIN = 64     # state size from which the reference mode's Jacobian is sparse
 LSODA_MAX_STATES = 200  # state size from which LSODA (dense LU) is the last fallback
 
