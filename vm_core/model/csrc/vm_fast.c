@@ -222,7 +222,8 @@ static void fl_update(const vm_model *m, double L, double Lc, double dLc, double
  * gets Y at the middle, dY/dt at the end and Y at the end. */
 VM_INLINE double yield_target(const double *tp, double V)
 {
-    return 1.0 - tp[VM_T_CY] * (1.0 - exp(-fabs(V) / tp[VM_T_VY]));
+    double ev;
+    return vm_yield_target(tp, V, &ev);
 }
 
 static void yield_prepare(const vm_model *m, double V, double tau1, double tau2,

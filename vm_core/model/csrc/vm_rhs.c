@@ -66,8 +66,8 @@ double vm_rhs(const vm_model *m, double lmt, double U, double fst,
     for (i = 0; i < nt; i++) {
         const double *tp = m->TP + i * VM_NTP;
         if (tp[VM_T_HASYIELD] > 0.5) {
-            double ev = exp(-fabs(V) / tp[VM_T_VY]);
-            dy[3 + i] = (1.0 - tp[VM_T_CY] * (1.0 - ev) - y[3 + i]) / tp[VM_T_TY];
+            double ev, yt = vm_yield_target(tp, V, &ev);
+            dy[3 + i] = (yt - y[3 + i]) / tp[VM_T_TY];
             if (jac) {
                 double sg = V > 0 ? 1.0 : (V < 0 ? -1.0 : 0.0);
                 JJ(3 + i, 3 + i) = -1.0 / tp[VM_T_TY];
