@@ -380,14 +380,15 @@ def test_slack_tendon_impacts_within_1e3_F0(make, strategy):
     assert float(np.max(err)) <= TOL, f"{np.max(err):.3g} F0 at t = {t[np.argmax(err)]:.4g} s"
 
 
-# ---- the open defect (issue 9), pinned: found by the long survey ------------
+# ---- found by the long survey (bench/accuracy_survey.py) ---------------------
 
 def _long_flight_bc():
     """Brown & Cheng, 74 units, a 1.4 g fascicle of 17 cm, L0T 1 % of L0,
     shortened at 3.7 L0/s from 7 ms under a held activation: the fascicle
-    flies free for 120 ms, accelerating, and hits the tendon at 0.127 s. The
-    fast mode's length is 2.5e-6 L0 off there: 5.6e-3 F0 (4.9e-2 before the
-    step grew back by halves after an impact window)."""
+    flies free for 120 ms, accelerating, and hits the tendon at 0.127 s. Each
+    unit's Af follows its effective length (Brown & Cheng), which moves fast
+    in a flight; the force coefficients' rate left that out, a first-order
+    error: 2.5e-6 L0 off at the impact, 5.4e-3 F0."""
     return Case(db=shipped.HUMAN, types={"F": (0.43636735379378655, 44), "S": (0.2311105151327963, 4),
                                          "SS": (0.3325221310734172, 26)},
                 mass=1.3792194715580388, L0=17.197909771130437, tendon_ratio=0.01,
@@ -397,9 +398,63 @@ def _long_flight_bc():
                 activation=[0.8389741524877541], frequency=[])
 
 
-@pytest.mark.xfail(strict=True, reason="issue 9 open: a long accelerating flight on a slack "
-                   "tendon collects more length error than the impact allows (README Accuracy)")
-def test_long_flight_impact_within_1e3_F0():
-    t, fast, ref = run_both(_long_flight_bc(), "natural-discrete-bc")
-    assert slack_impact(ref)
-    assert float(np.max(np.abs(fast - ref))) <= TOL
+def _activation_step_in_flight():
+    """Brown & Cheng, feline SS, L0 25 cm: the activation steps 1 -> 0.08
+    within one 0.5 ms row while the fascicle flies free on a slack tendon.
+    The units' force changes at once, and 1 ms steps over it set the fascicle
+    flying 2.4e-4 L0/s too fast for 60 ms: 1.07e-2 F0 at the impact. (A
+    step of the activation now opens a refinement window as a velocity jump
+    does.)"""
+    return Case(db=shipped.FELINE, types={"SS": (1.0, 4)}, mass=943.4655746460603,
+                L0=25.366837489822867, tendon_ratio=0.034657242157757326,
+                lmax=1.792735081576367, Ur=0.40099826432549474, dt=0.0005, duration=0.5,
+                length={"kind": "sine", "center": 20.09247115106094,
+                        "amplitude": 2.183678617810556, "hz": 5.923760271985397,
+                        "t_on": 0.08932089462188682},
+                activation=[1.0, (0.1712812636142258, 0.0, 0.08210431740661474)], frequency=[])
+
+
+def _fes_frequency_step_in_flight():
+    """FES, L0 50 cm, L0T 1 % of L0: the frequency steps 0.33 -> 80 pps within
+    one 0.5 ms row while the fascicle flies free. Af follows the frequency
+    unfiltered and far from linearly; steps over which f / f0.5 changed by
+    0.25 (and a force rate without df/dt) set it flying 5e-5 L0/s too fast:
+    2.8e-3 F0 at the impact."""
+    return Case(db=shipped.FELINE, types={"S": (0.35469109845102387, 4), "F": (0.6453089015489761, 4)},
+                mass=249.92729948459203, L0=50.0, tendon_ratio=0.01, lmax=1.5354568119327392,
+                Ur=0.21203098360645128, dt=0.0005, duration=0.33067401179426426,
+                length={"kind": "ramp", "start": 68.58338828073006, "end": 69.97906456684012,
+                        "speed": 100.0, "t_on": 0.00047},
+                activation=[0.0, (0.1729710109505112, 0.2114542527071894, 0.15),
+                            (0.13053542317969338, 0.05394521669812913, 4.530006372647462e-67),
+                            (5e-324, 0.20034754012671774, 0.6053100152061345)],
+                frequency=[0.3333333333333333, (0.2535269467148221, 0.0, 19.711585529622695),
+                           (0.11638319692579446, 0.0, 80.34596431789313)])
+
+
+def _fes_activation_and_frequency_drop():
+    """FES, three fiber types, L0T 3 % of L0, held length: activation 0.83 ->
+    0.09 and frequency 37 -> 0.09 pps within the same 1 ms row. The CE force
+    falls by nine tenths within the row and the fascicle rings on the tendon:
+    2.8e-3 F0 one sample later."""
+    return Case(db=shipped.HUMAN, types={"F": (0.44082064848506414, 4), "S": (0.2476007747156769, 3),
+                                         "SS": (0.3115785767992589, 4)},
+                mass=22.316323392851114, L0=11.366303688704834, tendon_ratio=0.031477822774926015,
+                lmax=1.37032540602112, Ur=0.20250700832710694, dt=0.001, duration=0.3,
+                length={"kind": "hold", "center": 14.738175771821842},
+                activation=[0.0, (0.19468388802313813, 0.0, 0.08746309823638422),
+                            (5e-324, 0.0, 0.8535432483795531), (0.09874339802350494, 0.0, 0.8322900706779508)],
+                frequency=[36.56457212299863, (0.19468388802313813, 0.0, 0.08746309823638422),
+                           (5e-324, 0.0, 0.8535432483795531)])
+
+
+@pytest.mark.parametrize("make, strategy, impact", [
+    (_long_flight_bc, "natural-discrete-bc", True),
+    (_activation_step_in_flight, "natural-discrete-bc", True),
+    (_fes_frequency_step_in_flight, "intramuscular-fes", True),
+    (_fes_activation_and_frequency_drop, "intramuscular-fes", False)])
+def test_survey_cases_within_1e3_F0(make, strategy, impact):
+    t, fast, ref = run_both(make(), strategy)
+    assert slack_impact(ref) == impact
+    err = np.abs(fast - ref)
+    assert float(np.max(err)) <= TOL, f"{np.max(err):.3g} F0 at t = {t[np.argmax(err)]:.4g} s"

@@ -131,6 +131,7 @@ typedef struct {
 typedef struct {
     int bc, fes, nc, use_cache, same;     /* same: tau1 == tau2 */
     double tau1, tau2, tau, ua, uk, ub, su1, su2, L, Lc, dLc, dl, tx, f_adv, f_new;
+    double f_rate;                        /* FES: df/dt at the new state (pps/s) */
     double uon_n;                         /* FES: 1 while U > 0 at the end */
     double Ueff, D, dD, dUe;              /* Natural Continuous (SPEC 3) */
 } pass_in;
@@ -604,6 +605,20 @@ static void rates_run(const vm_model *m, const pass_in *p, const type_consts *tc
         } else {
             daf = dq * (fint - feff) / (feff * Tf) + dsy;
         }
+        if (bc) {
+            /* Brown & Cheng: Af through nf at the unit's effective length,
+             * dAf/dnf = (1 - Af) x^nf (ln x - 1), Leff' = (L - Leff)^3/(TL (1 - Af)) */
+            double Le = y[k + 3], e = p->L - Le, dn;
+            vm_type_nf(tc->tp, Le > VM_LCLAMP_LO ? Le : VM_LCLAMP_LO, &dn);
+            if (Le > VM_LCLAMP_LO && dn != 0.0)
+                daf += om * A[ku + 3] * dn * e * e * e
+                       / (tc->tp[VM_T_TL] * (om > VM_U_OFF ? om : VM_U_OFF));
+        } else if (fes && p->f_rate != 0.0) {
+            /* FES: Af through f / f0.5 (x linear in it): dAf/df = (1 - Af) nf x^nf / f */
+            double daf_f = dq * p->f_rate / p->f_new;
+            daf += daf_f;
+            dsy += daf_f;
+        }
         A[ku + 2] = aL;
         A[ku + 3] = daf;
         if (nc && Ueff < thr) continue;
@@ -651,7 +666,7 @@ static void rates_run(const vm_model *m, const pass_in *p, const type_consts *tc
  *    and each unit's Af, 1 - Af, dAf/dL, dAf/dt as the next cache. */
 static void units_pass(const vm_model *m, double tau1, double tau2, double L, double V,
                        double ua, double uk, double ub, double f_adv, double f_new,
-                       double *y, double *A, double *dA, double *C, double *dC,
+                       double f_rate, double *y, double *A, double *dA, double *C, double *dC,
                        int use_cache, double Lref, double tx)
 {
     const int strat = m->strat, nt = m->nt, nu = m->nu, off = VM_UNIT_OFF * nt;
@@ -686,6 +701,7 @@ static void units_pass(const vm_model *m, double tau1, double tau2, double L, do
     p.tx = tx;
     p.f_adv = f_adv;
     p.f_new = f_new;
+    p.f_rate = f_rate;
     p.uon_n = ub > 0.0 ? 1.0 : 0.0;
     p.Ueff = 0.0;
     p.D = 1.0;
@@ -889,29 +905,68 @@ VM_INLINE double lv_error(const lv_err *e, int flight, double *tol)
     return e->vel > e->len ? e->vel : e->len;
 }
 
+/* ---- the unit side's error estimate (F0) ----
+ * The (L, V) solve takes each fiber type's force coefficient a_i linear in
+ * time and in L over a step. Its defect: a_i of this pass against the last
+ * pass's a_i + rate dt + dA/dL dL (P: those three per type), times the
+ * type's Fpe2 + FL FV at the new (L, V): a force error that grows as the
+ * step squared where the coefficients curve (a fresh rise, the fall after a
+ * step of U). Weighted as the (L, V) estimate's velocity part: the velocity
+ * error KM x force x h it makes over a step, times VM_LV_HORIZON and a
+ * fifth of the taut stiffness (what it becomes when a flight ends on the
+ * tendon). */
+static double unit_defect(const vm_model *m, double h, double dtm, double dl, const double *P,
+                          const double *A, double L, double V)
+{
+    const int nt = m->nt, ofl = VM_UNIT_OFF * nt + 4 * m->nu, fes = m->strat == VM_S_FES;
+    const double *G = m->G;
+    double dLc, Lc = vm_clampL(L, &dLc), d2, fp2 = fes ? 0.0 : vm_pe2(G, L, &d2), e = 0.0;
+    int i;
+    for (i = 0; i < nt; i++) {
+        double fvL, fvV, fv = vm_fv(m->TP + i * VM_NTP, Lc, dLc, V, &fvL, &fvV);
+        double D = A[i] - (P[i] + P[nt + i] * dtm + P[2 * nt + i] * dl);
+        double x = fabs(D * (fp2 + A[ofl + 2 * i] * fv));
+        if (x > e) e = x;
+    }
+    return e * VM_LV_KREL * G[VM_G_CT] * G[VM_G_L0] / G[VM_G_L0T] * VM_LV_HORIZON * G[VM_G_KM] * h;
+}
+
 /* One internal step of length h, inputs linear from (lmt0, u0, f0) to
  * (lmt1, u1, f1): the unit filters from the middle of the previous step to
  * the middle of this one (a fresh state: from its start), (L, V) frozen at
  * the start; then (L, V) over the step with the unit aggregates of the
- * middle. Returns the (L, V) error estimate of the step in one piece. */
+ * middle. Returns the (L, V) error estimate of the step in one piece; *estu:
+ * the unit side's (unit_defect; 0 for a fresh state's first step). P: 3 nt
+ * scratch. */
 static double fast_step(const vm_model *m, double h, double lmt0, double lmt1, double u0,
                         double u1, double f0, double f1, double *y, double *A, double *dA,
-                        double *C, double *dC, double *Yw, double *plan)
+                        double *C, double *dC, double *Yw, double *P, double *plan,
+                        double *estu)
 {
+    const int nt = m->nt, odl = (VM_UNIT_OFF + 3) * nt + 4 * m->nu;
+    const int staggered = plan[4] >= 0.5;
+    const double Lprev = plan[3], dtm = plan[5] + 0.5 * h;
     const double uh = 0.5 * (u0 + u1), fh = 0.5 * (f0 + f1);
     const int fes = m->strat == VM_S_FES;
     double Lref, Ln, Vn, a, est, est1, tol;
     const int flight = plan[8] > 0.0;
     lv_err err;
-    if (plan[4] < 0.5) {
-        units_pass(m, 0.0, 0.5 * h, y[0], y[1], u0, u0, uh, f0 + 0.25 * (f1 - f0), fh, y,
+    /* the last pass's coefficients, rates and L slopes (the unit-side estimate) */
+    memcpy(P, A, sizeof(double) * (size_t)(2 * nt));
+    memcpy(P + 2 * nt, A + odl, sizeof(double) * (size_t)nt);
+    if (!staggered) {
+        units_pass(m, 0.0, 0.5 * h, y[0], y[1], u0, u0, uh, f0 + 0.25 * (f1 - f0), fh,
+                   (f1 - f0) / h, y,
                    A, dA, C, dC, 0, y[0], 0.0);
     } else {
         double t1 = plan[5];
-        units_pass(m, t1, 0.5 * h, y[0], y[1], plan[6], u0, uh, f0, fh, y, A, dA, C, dC,
+        units_pass(m, t1, 0.5 * h, y[0], y[1], plan[6], u0, uh, f0, fh, (f1 - f0) / h, y,
+                   A, dA, C, dC,
                    1, plan[3], 0.5 * (t1 + 0.5 * h));
     }
     Lref = y[0];
+    *estu = staggered ? unit_defect(m, h, dtm, Lref - Lprev, P, A, y[0], y[1]) : 0.0;
+    memcpy(A + odl, dA, sizeof(double) * (size_t)nt);
     plan[3] = Lref;
     plan[4] = 1.0;
     plan[5] = 0.5 * h;
@@ -957,20 +1012,26 @@ static double fast_step(const vm_model *m, double h, double lmt0, double lmt1, d
 }
 
 /* Number of internal steps for one input interval: hmax, or hmax /
- * VM_REFINE_F for VM_REFINE_T after a jump of the input velocity (or a step
+ * VM_REFINE_F for VM_REFINE_T after a jump of the input velocity or of the
+ * activation's slope (a step of U: the units' force changes at once; or a step
  * with a large error estimate, see vm_fast_advance; an impact in a flight
  * regime: hmax / VM_IMPACT_F); VM_FRESH_STEPS for a fresh state's first
  * interval; FES: also short enough that f / f0.5 changes by at most
  * VM_FES_DFENV in each step */
-static int plan_interval(const vm_model *m, double dt, double l0, double l1, double f0,
-                         double f1, double hmax, double *plan)
+static int plan_interval(const vm_model *m, double dt, double l0, double l1, double u0,
+                         double u1, double f0, double f1, double hmax, double *plan)
 {
-    double sl = (l1 - l0) / dt, hk = hmax, rl = plan[1], r;
+    double sl = (l1 - l0) / dt, su = (u1 - u0) / dt, hk = hmax, rl = plan[1], r;
     int ns;
-    if (fabs(sl - plan[0]) / m->G[VM_G_L0] > VM_KINK_TOL) rl = VM_REFINE_T;
+    if (fabs(sl - plan[0]) / m->G[VM_G_L0] > VM_KINK_TOL
+        || fabs(su - plan[11]) * dt > VM_UKINK_TOL) {
+        rl = VM_REFINE_T;
+        if (plan[12] < VM_REFINE_F) plan[12] = VM_REFINE_F;
+    }
     if (rl > 0.0) {
-        hk = hmax / VM_REFINE_F;
+        hk = hmax / (plan[12] > 1.0 ? plan[12] : 1.0);
         rl -= dt;
+        if (rl <= 0.0) plan[12] = 0.0;
     }
     if (plan[9] > 0.0) {
         hk = hmax / VM_IMPACT_F;
@@ -1001,31 +1062,53 @@ static int plan_interval(const vm_model *m, double dt, double l0, double l1, dou
     /* a fresh state (unit filters synchronous with L, V): its first step
      * advances the units over half a step with (L, V) frozen at the start,
      * first order, so the first interval is cut shorter */
-    if (plan[4] < 0.5 && r < VM_FRESH_STEPS) r = VM_FRESH_STEPS;
+    if (plan[4] < 0.5 && r < VM_FRESH_STEPS) {
+        r = VM_FRESH_STEPS;
+        /* and the next ones grow back by halves (a full step right after it:
+         * 2.2e-3 F0 for a light fascicle on a stiff tendon, 10 ms later) */
+        if (plan[10] < hmax * r / dt) plan[10] = hmax * r / dt;
+    }
     ns = r < 1.0 ? 1 : (r < VM_MAX_STEPS ? (int)r : VM_MAX_STEPS);
     plan[0] = sl;
     plan[1] = rl;
+    plan[11] = su;
     return ns;
+}
+
+/* a refinement window (plan[1], plan[12]) for the next VM_REFINE_T s at a step
+ * of at most hmax / factor (an open window keeps the finer of the two) */
+static void open_window(double *plan, double factor)
+{
+    if (plan[1] <= 0.0 || factor > plan[12]) plan[12] = factor;
+    if (plan[1] < VM_REFINE_T) plan[1] = VM_REFINE_T;
 }
 
 double vm_fast_advance(const vm_model *m, double dt, double lmt0, double lmt1,
                        double u0, double u1, double f0, double f1, double *y,
                        double hmax, double *A, double *dA, double *C, double *dC,
-                       double *Yw, double *plan)
+                       double *Yw, double *P, double *plan)
 {
-    int ns = plan_interval(m, dt, lmt0, lmt1, f0, f1, hmax, plan), s;
+    int ns = plan_interval(m, dt, lmt0, lmt1, u0, u1, f0, f1, hmax, plan), s;
     double d;
     for (s = 0; s < ns; s++) {
-        double w0 = (double)s / ns, w1 = (double)(s + 1) / ns;
+        double w0 = (double)s / ns, w1 = (double)(s + 1) / ns, estu, tolu;
         double est = fast_step(m, dt / ns, lmt0 + w0 * (lmt1 - lmt0),
                                lmt0 + w1 * (lmt1 - lmt0), u0 + w0 * (u1 - u0),
                                u0 + w1 * (u1 - u0), f0 + w0 * (f1 - f0),
-                               f0 + w1 * (f1 - f0), y, A, dA, C, dC, Yw, plan);
+                               f0 + w1 * (f1 - f0), y, A, dA, C, dC, Yw, P, plan, &estu);
         /* fast (L, V) dynamics (an impact on a taut tendon, ringing): the next
          * intervals refined as after a velocity jump */
         if (est > VM_EST_REFINE) {
             if (plan[8] > 0.0) plan[9] = VM_REFINE_T;
-            else if (plan[1] < VM_REFINE_T) plan[1] = VM_REFINE_T;
+            else open_window(plan, VM_REFINE_F);
+        }
+        /* the unit side's estimate over its tolerance (that of the (L, V)
+         * solve, tighter in a flight regime): the next intervals at the step
+         * that brings it there, at most hmax / VM_REFINE_F */
+        tolu = plan[8] > 0.0 ? VM_LV_TOL_SLACK : VM_LV_TOL;
+        if (estu > tolu) {
+            double need = hmax * ns / dt * pow(estu / tolu, VM_UNIT_POW);
+            open_window(plan, need < VM_REFINE_F ? need : VM_REFINE_F);
         }
     }
     return vm_tendon(m->G, lmt1, y[0], &d);

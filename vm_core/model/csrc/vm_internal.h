@@ -51,15 +51,21 @@
 #define VM_EST_REFINE 1e-3   /* F0: a step whose one-piece estimate exceeds this (a slack
                                 tendon caught up, an impact) opens a refinement window
                                 as a velocity jump does */
-#define VM_FES_DFENV 0.25    /* FES: internal steps short enough that f / f0.5 changes by
-                                at most this in each (Af follows f unfiltered) */
+#define VM_FES_DFENV 0.05    /* FES: internal steps short enough that f / f0.5 changes by
+                                at most this in each (Af follows f unfiltered and is far
+                                from linear in it: at 0.25, a step of 80 pps within one
+                                row left 2.8e-3 F0 at the impact after it) */
 #define VM_LV_KMIN 20.0      /* F0/L0: stiffness floor of the estimate (a slack tendon) */
 #define VM_LV_KREL 0.2       /* ... and at least this times the taut tendon's stiffness
                                 cT L0 / L0T: a slack tendon's L error becomes force when
                                 it is caught up (short tendons, passive stretch) */
 #define VM_KINK_TOL 0.05     /* L0/s: an input-velocity change larger than this ... */
+#define VM_UKINK_TOL 0.05    /* or an activation-slope change larger than this times the
+                                input interval (a step of U of this size in one row) ... */
 #define VM_REFINE_T 0.02     /* s: ... is followed by this long ... */
 #define VM_REFINE_F 8.0      /* ... at an internal step hmax / this (mass-tendon ringing) */
+#define VM_UNIT_POW (1.0 / 3.0)   /* the unit-side estimate scales as step^(1/this) (its
+                                coefficients' defect as step^2, times the step) */
 #define VM_FL_REUSE 1e-4     /* L0: FL taken linear while L moves less than this */
 #define VM_TAU_NEAR 1e-9     /* the units' second half-step decay from the first when the
                                 two lengths differ by at most this (relative) */
@@ -84,6 +90,7 @@ struct vm_sim {
     double *A;                  /* vm_cache_size: the Af cache */
     double *dA, *C, *dC;        /* 2 nt each: scratch of one step */
     double *Yw;                 /* 3 nt: Y along the (L, V) substeps (yield_start) */
+    double *P;                  /* 3 nt: the last pass's force coefficients (unit_defect) */
     double last[3];             /* previous inputs: lmt (cm), u, f */
 };
 
@@ -91,7 +98,7 @@ struct vm_sim {
 double vm_fast_advance(const vm_model *m, double dt, double lmt0, double lmt1,
                        double u0, double u1, double f0, double f1, double *y,
                        double hmax, double *A, double *dA, double *C, double *dC,
-                       double *Yw, double *plan);
+                       double *Yw, double *P, double *plan);
 
 /* ---- the fast scheme's own exp ----
  * exp(x) = 2^(k/64) e^r, k = round(64 x/ln 2), r = x - k ln2/64 (|r| <= ln2/128,

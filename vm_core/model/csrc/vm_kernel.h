@@ -111,6 +111,8 @@ extern "C" {
  *   [8] flight regime time left (s; the tendon was slack within VM_FLIGHT_HOLD)
  *   [9] impact refinement time left (s)  [10] the last refinement's factor
  *   hmax / step (halved each input interval after a window)
+ *   [11] activation slope of the last interval (1/s)
+ *   [12] the refinement window's factor hmax / step (plan[1] > 0)
  * All zeros = a fresh state (unit filters synchronous with L, V).
  *
  * ---- the Af cache / work array (double[vm_cache_size]) ----
@@ -118,10 +120,11 @@ extern "C" {
  *   unit interval, [3nt, 4nt) dY/dt, [4nt, 5nt) the L of the last FL
  *   evaluation, [5nt, 6nt) FL there, then 4 per unit: Af, 1 - Af, dAf/dL,
  *   dAf/dt, then 2 per fiber type: FL and dFL/dL, then Y at the end of the
- *   unit interval per fiber type.
+ *   unit interval per fiber type, then per fiber type the last pass's dA/dL
+ *   (the force coefficients' L slope, for the unit-side error estimate).
  * Restoring y, plan and cache continues a run bit for bit.
  */
-#define VM_PLAN_SIZE 11
+#define VM_PLAN_SIZE 13
 
 /* ---- error codes ---- */
 #define VM_OK          0
@@ -148,7 +151,7 @@ int vm_model_strategy(const vm_model *m);
 double vm_model_f0(const vm_model *m);            /* N */
 
 int vm_state_size(const vm_model *m);             /* 3 + nt + 4 nu */
-int vm_cache_size(const vm_model *m);             /* (6 + 3) nt + 4 nu */
+int vm_cache_size(const vm_model *m);             /* (6 + 4) nt + 4 nu */
 
 /* SPEC 4 pieces usable on their own */
 double vm_tendon_force(const vm_model *m, double lmt_cm, double L);   /* Fse, F0 */

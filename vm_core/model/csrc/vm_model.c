@@ -92,7 +92,7 @@ int vm_model_nu(const vm_model *m) { return m->nu; }
 int vm_model_strategy(const vm_model *m) { return m->strat; }
 double vm_model_f0(const vm_model *m) { return m->G[VM_G_F0]; }
 int vm_state_size(const vm_model *m) { return 3 + m->nt + 4 * m->nu; }
-int vm_cache_size(const vm_model *m) { return (VM_UNIT_OFF + 3) * m->nt + 4 * m->nu; }
+int vm_cache_size(const vm_model *m) { return (VM_UNIT_OFF + 4) * m->nt + 4 * m->nu; }
 
 double vm_tendon_force(const vm_model *m, double lmt_cm, double L)
 {

@@ -21,7 +21,7 @@ vm_sim *vm_sim_new(const vm_model *m, double hmax)
     s->hmax = hmax;
     s->y = (double *)calloc((size_t)vm_state_size(m), sizeof(double));
     s->A = (double *)calloc((size_t)vm_cache_size(m), sizeof(double));
-    s->dA = (double *)calloc((size_t)(9 * nt), sizeof(double));
+    s->dA = (double *)calloc((size_t)(12 * nt), sizeof(double));
     if (!s->y || !s->A || !s->dA) {
         vm_sim_free(s);
         return NULL;
@@ -29,6 +29,7 @@ vm_sim *vm_sim_new(const vm_model *m, double hmax)
     s->C = s->dA + 2 * nt;
     s->dC = s->C + 2 * nt;
     s->Yw = s->dC + 2 * nt;
+    s->P = s->Yw + 3 * nt;
     return s;
 }
 
@@ -69,7 +70,7 @@ double vm_sim_reset(vm_sim *s, double lmt_cm, double u, double f, int exact)
 double vm_sim_advance(vm_sim *s, double dt, double lmt_cm, double u, double f)
 {
     double fse = vm_fast_advance(s->m, dt, s->last[0], lmt_cm, s->last[1], u, s->last[2], f,
-                                 s->y, s->hmax, s->A, s->dA, s->C, s->dC, s->Yw,
+                                 s->y, s->hmax, s->A, s->dA, s->C, s->dC, s->Yw, s->P,
                                  s->plan);
     s->last[0] = lmt_cm;
     s->last[1] = u;
