@@ -30,7 +30,7 @@
 extern "C" {
 #endif
 
-#define VM_KERNEL_VERSION 1   /* bumped when the state layout changes */
+#define VM_KERNEL_VERSION 2   /* bumped when the state layout changes (2: plan 13, cache +nt) */
 
 /* ---- muscle constants: G[VM_NG] (vm_core.model.spec.ModelSpec.arrays) ---- */
 #define VM_G_L0    0   /* optimal fascicle length, cm */
