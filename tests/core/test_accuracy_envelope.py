@@ -270,6 +270,26 @@ def test_fes_frequency_step_within_1e3_F0():
     assert err <= TOL, f"{err:.3g} F0 at t = {at:.4g} s"
 
 
+def test_fes_sag_switch_located_within_a_step():
+    """FES, human F (with sag), the frequency ramped from 0 to 60 pps over 30
+    ms on a held length: sag's target switches where f / f0.5 crosses 0.1.
+    Taken at the start of each unit interval, the switch was first order in
+    the step: 9.2e-4 F0 at 1 ms, 1.8e-4 at 0.1 ms; located within the
+    interval it converges as the step squared (5.4e-4, 2.6e-5)."""
+    c = Case(db=shipped.HUMAN, types={"F": (1.0, 5)}, mass=5.0, L0=5.0, tendon_ratio=0.5,
+             lmax=1.3, Ur=0.5, dt=1e-3, duration=0.2)
+    c.length = dict(kind="hold", center=1.03 * c.L0T + 0.95 * c.L0)
+    c.activation = [1.0]
+    c.frequency = [0.0, (0.05, 0.03, 60.0)]
+    m = build(c, "intramuscular-fes")
+    t, lmt, u, f = inputs(c)
+    ref = m.simulate(t, lmt, u, f, mode="reference").force_f0
+    err = {h: float(np.max(np.abs(m.copy(hmax=h).simulate(t, lmt, u, f).force_f0 - ref)))
+           for h in (1e-3, 1e-4)}
+    assert err[1e-3] <= TOL, err
+    assert err[1e-4] <= 5e-5, err
+
+
 def test_reference_mode_succeeds_on_a_tiny_stiff_muscle():
     """L0 1.2 cm, L0T 1 % of L0, 20 units (84 states), active and stretched:
     scipy's BDF crawls through the stiff, barely damped mass-tendon mode (on

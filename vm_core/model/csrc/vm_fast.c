@@ -124,6 +124,7 @@ typedef struct {
     double iTS, eS, aS1, aS2; /* sag: 1/TS, exp(-tau/TS), its two targets */
     double eL;                /* effective length: 2 tau/TL */
     double fenv_a, fenv_n;    /* FES: f/f0.5 over the interval, at its end */
+    double fenv_s;            /* FES: f/f0.5 at the interval's start */
     double dnf_t, dY;         /* dnf_t/dL, dY/dt at the end */
 } type_consts;
 
@@ -132,6 +133,7 @@ typedef struct {
     int bc, fes, nc, use_cache, same;     /* same: tau1 == tau2 */
     double tau1, tau2, tau, ua, uk, ub, su1, su2, L, Lc, dLc, dl, tx, f_adv, f_new;
     double f_rate;                        /* FES: df/dt at the new state (pps/s) */
+    double f_start;                       /* FES: f at the start of the unit interval */
     double uon_n;                         /* FES: 1 while U > 0 at the end */
     double Ueff, D, dD, dUe;              /* Natural Continuous (SPEC 3) */
 } pass_in;
@@ -342,12 +344,14 @@ static void type_setup(const vm_model *m, int i, const pass_in *p, const double 
     tc->aS2 = tp[VM_T_AS2];
     tc->eL = 2.0 * p->tau / tp[VM_T_TL];
     tc->fmin = tp[VM_T_FMIN];
-    tc->fenv_a = tc->fenv_n = 0.0;
+    tc->fenv_a = tc->fenv_n = tc->fenv_s = 0.0;
     if (p->fes) {
         tc->fenv_a = p->f_adv / tp[VM_T_F05];
         if (tc->fenv_a < 0.0) tc->fenv_a = 0.0;
         tc->fenv_n = p->f_new / tp[VM_T_F05];
         if (tc->fenv_n < 0.0) tc->fenv_n = 0.0;
+        tc->fenv_s = p->f_start / tp[VM_T_F05];
+        if (tc->fenv_s < 0.0) tc->fenv_s = 0.0;
     }
 }
 
@@ -507,12 +511,16 @@ static void advance_run(const vm_model *m, const pass_in *p, const type_consts *
         double S = y[k + 2], Su, fa;
         y[k] = fi[r];
         y[k + 1] = fer;
-        /* sag (SPEC 4): the target switches where f_eff crosses 0.1 */
+        /* sag (SPEC 4): the target switches where f_eff (FES: f / f0.5)
+         * crosses 0.1, located within the interval (f_eff, f linear in it) */
         if (tc->hs) {
-            int on = p->fes ? tc->fenv_a > VM_SAG_SWITCH : feff >= VM_SAG_SWITCH;
+            const double fa0 = p->fes ? tc->fenv_s : feff, fa1 = p->fes ? tc->fenv_n : fer;
+            /* (FES switches above 0.1, the natural strategies at 0.1: as vm_rhs) */
+            int on = p->fes ? fa0 > VM_SAG_SWITCH : fa0 >= VM_SAG_SWITCH;
+            int on1 = p->fes ? fa1 > VM_SAG_SWITCH : fa1 >= VM_SAG_SWITCH;
             double aSx = on ? tc->aS2 : tc->aS1;
-            if (!p->fes && on != (fer >= VM_SAG_SWITCH)) {
-                double ts = p->tau * (VM_SAG_SWITCH - feff) / (fer - feff);
+            if (on != on1) {
+                double ts = p->tau * (VM_SAG_SWITCH - fa0) / (fa1 - fa0);
                 S = aSx + (S - aSx) * vm_exp(-ts * tc->iTS);
                 aSx = on ? tc->aS1 : tc->aS2;
                 S = aSx + (S - aSx) * vm_exp(-(p->tau - ts) * tc->iTS);
@@ -666,7 +674,7 @@ static void rates_run(const vm_model *m, const pass_in *p, const type_consts *tc
  *    and each unit's Af, 1 - Af, dAf/dL, dAf/dt as the next cache. */
 static void units_pass(const vm_model *m, double tau1, double tau2, double L, double V,
                        double ua, double uk, double ub, double f_adv, double f_new,
-                       double f_rate, double *y, double *A, double *dA, double *C, double *dC,
+                       double f_rate, double f_start, double *y, double *A, double *dA, double *C, double *dC,
                        int use_cache, double Lref, double tx)
 {
     const int strat = m->strat, nt = m->nt, nu = m->nu, off = VM_UNIT_OFF * nt;
@@ -702,6 +710,7 @@ static void units_pass(const vm_model *m, double tau1, double tau2, double L, do
     p.f_adv = f_adv;
     p.f_new = f_new;
     p.f_rate = f_rate;
+    p.f_start = f_start;
     p.uon_n = ub > 0.0 ? 1.0 : 0.0;
     p.Ueff = 0.0;
     p.D = 1.0;
@@ -956,13 +965,11 @@ static double fast_step(const vm_model *m, double h, double lmt0, double lmt1, d
     memcpy(P + 2 * nt, A + odl, sizeof(double) * (size_t)nt);
     if (!staggered) {
         units_pass(m, 0.0, 0.5 * h, y[0], y[1], u0, u0, uh, f0 + 0.25 * (f1 - f0), fh,
-                   (f1 - f0) / h, y,
-                   A, dA, C, dC, 0, y[0], 0.0);
+                   (f1 - f0) / h, f0, y, A, dA, C, dC, 0, y[0], 0.0);
     } else {
         double t1 = plan[5];
-        units_pass(m, t1, 0.5 * h, y[0], y[1], plan[6], u0, uh, f0, fh, (f1 - f0) / h, y,
-                   A, dA, C, dC,
-                   1, plan[3], 0.5 * (t1 + 0.5 * h));
+        units_pass(m, t1, 0.5 * h, y[0], y[1], plan[6], u0, uh, f0, fh, (f1 - f0) / h,
+                   plan[7], y, A, dA, C, dC, 1, plan[3], 0.5 * (t1 + 0.5 * h));
     }
     Lref = y[0];
     *estu = staggered ? unit_defect(m, h, dtm, Lref - Lprev, P, A, y[0], y[1]) : 0.0;
