@@ -468,11 +468,26 @@ def _fes_activation_and_frequency_drop():
                            (5e-324, 0.0, 0.8535432483795531)])
 
 
+def _fes_frequency_switched_on():
+    """FES, feline S, the fascicle held near 1.6 L0 (nf at its floor there, so
+    Af is a step of the frequency at f = 0+), the frequency ramped up from 0
+    pps: the force doubles within the row where f leaves 0, and the fascicle
+    rang on the stiff tendon 1.06e-3 F0 off at the end of it. (A frequency
+    switched on or off now opens a refinement window.)"""
+    return Case(db=shipped.FELINE, types={"S": (1.0, 5)}, mass=7.806443091778043,
+                L0=2.6981934036398396, tendon_ratio=0.01, lmax=1.6, Ur=0.28, dt=0.001,
+                duration=0.25, length={"kind": "hold", "center": 4.342900877338684},
+                activation=[0.9999999999999999],
+                frequency=[71.72147948720237, (0.1596470133027774, 0.0, 1.175494351e-38),
+                           (0.21289600591690422, 0.29999999999999993, 47.842699842363544)])
+
+
 @pytest.mark.parametrize("make, strategy, impact", [
     (_long_flight_bc, "natural-discrete-bc", True),
     (_activation_step_in_flight, "natural-discrete-bc", True),
     (_fes_frequency_step_in_flight, "intramuscular-fes", True),
-    (_fes_activation_and_frequency_drop, "intramuscular-fes", False)])
+    (_fes_activation_and_frequency_drop, "intramuscular-fes", False),
+    (_fes_frequency_switched_on, "intramuscular-fes", False)])
 def test_survey_cases_within_1e3_F0(make, strategy, impact):
     t, fast, ref = run_both(make(), strategy)
     assert slack_impact(ref) == impact

@@ -1018,20 +1018,27 @@ static double fast_step(const vm_model *m, double h, double lmt0, double lmt1, d
     return est1;
 }
 
-/* Number of internal steps for one input interval: hmax, or hmax /
- * VM_REFINE_F for VM_REFINE_T after a jump of the input velocity or of the
- * activation's slope (a step of U: the units' force changes at once; or a step
- * with a large error estimate, see vm_fast_advance; an impact in a flight
- * regime: hmax / VM_IMPACT_F); VM_FRESH_STEPS for a fresh state's first
- * interval; FES: also short enough that f / f0.5 changes by at most
- * VM_FES_DFENV in each step */
+/* Number of internal steps for one input interval: hmax, or finer within a
+ * refinement window: hmax / VM_REFINE_F for VM_REFINE_T after a jump of the
+ * input velocity or of the activation's slope (a step of U: the units'
+ * force changes at once), after an FES frequency switched on or off, after a
+ * step with a large (L, V) estimate; the step the unit side's estimate asks
+ * for (see vm_fast_advance); hmax / VM_IMPACT_F after an impact in a flight
+ * regime. VM_FRESH_STEPS for a fresh state's first interval; after a window
+ * or a fresh state the step grows back by halves. FES: also short enough
+ * that f / f0.5 changes by at most VM_FES_DFENV in each step */
 static int plan_interval(const vm_model *m, double dt, double l0, double l1, double u0,
                          double u1, double f0, double f1, double hmax, double *plan)
 {
     double sl = (l1 - l0) / dt, su = (u1 - u0) / dt, hk = hmax, rl = plan[1], r;
     int ns;
+    /* a refinement window after a jump of the input velocity, a change of the
+     * activation's slope, or (FES) a frequency switched on or off: Af jumps
+     * there (it is 0 at f = 0, and nf at its floor at long lengths makes it a
+     * step of f) */
     if (fabs(sl - plan[0]) / m->G[VM_G_L0] > VM_KINK_TOL
-        || fabs(su - plan[11]) * dt > VM_UKINK_TOL) {
+        || fabs(su - plan[11]) * dt > VM_UKINK_TOL
+        || (m->strat == VM_S_FES && (f0 > 0.0) != (f1 > 0.0))) {
         rl = VM_REFINE_T;
         if (plan[12] < VM_REFINE_F) plan[12] = VM_REFINE_F;
     }
