@@ -1118,11 +1118,11 @@ double vm_fast_advance(const vm_model *m, double dt, double lmt0, double lmt1,
         }
         /* the unit side's estimate over its tolerance (that of the (L, V)
          * solve, tighter in a flight regime): the next intervals at the step
-         * that brings it there, at most hmax / VM_REFINE_F */
+         * that brings it there, at most hmax / VM_IMPACT_F */
         tolu = plan[8] > 0.0 ? VM_LV_TOL_SLACK : VM_LV_TOL;
         if (estu > tolu) {
             double need = hmax * ns / dt * pow(estu / tolu, VM_UNIT_POW);
-            open_window(plan, need < VM_REFINE_F ? need : VM_REFINE_F);
+            open_window(plan, need < VM_IMPACT_F ? need : VM_IMPACT_F);
         }
     }
     return vm_tendon(m->G, lmt1, y[0], &d);
