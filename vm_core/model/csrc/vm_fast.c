@@ -287,7 +287,7 @@ static void yield_along(const vm_model *m, double hh, double vb, double *Yw)
  * U[4j..] = Af, 1 - Af, nf x^nf, x^nf (ln x - 1). One transcendental function
  * per loop, so that the units' calls overlap (log -> exp -> exp of one unit
  * in series wait on each other) */
-static void af_pass(double *U, int nu)
+VM_FORCE_INLINE void af_pass(double *U, int nu)
 {
     int j;
     for (j = 0; j < nu; j++)       /* ln x (kept in U[4j + 3]) */
@@ -401,13 +401,18 @@ static void advance_unit(const vm_model *m, const pass_in *p, const type_consts 
  * exponentials overlap: the common unit stays on one branch of the cascade
  * and needs one exp(-tau/T) (two when the two half steps differ by more than
  * VM_TAU_NEAR); the others go through advance_unit ---- */
-static void advance_run(const vm_model *m, const pass_in *p, const type_consts *tc,
-                        int j0, int n, double *y, double *A)
+VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type_consts *tc,
+                           int j0, int n, double *y, double *A, const int bc, const int fes)
 {
     const int nt = m->nt, base = 3 + nt + 4 * j0, off = VM_UNIT_OFF * nt + 4 * j0;
     const double *uthr = m->uthr + j0, *ukk = m->ukk + j0, *tp = tc->tp;
     const double ua = p->ua, uk = p->uk, ub = p->ub, tau1 = p->tau1, tau2 = p->tau2;
-    const int bc = p->bc, two = tau1 > 0.0;
+    const int two = tau1 > 0.0;
+    /* the activation's range over the interval: a unit with thr <= umin is
+     * recruited throughout, one with thr > umax never, the others cross their
+     * threshold within the interval (two comparisons instead of three pairs) */
+    const double umin = ua < uk ? (ua < ub ? ua : ub) : (uk < ub ? uk : ub);
+    const double umax = ua > uk ? (ua > ub ? ua : ub) : (uk > ub ? uk : ub);
     /* tau2 within a relative VM_TAU_NEAR of tau1 (the steps of one interval,
      * input times a few ulps off a regular grid): the second piece's
      * exponent x2 = x1 (1 + rel) and decay exp(-x2) = exp(-x1) exp(-x1 rel)
@@ -428,9 +433,8 @@ static void advance_run(const vm_model *m, const pass_in *p, const type_consts *
         om[r] = 1.0;
         trs[r] = tfa[r] = 0.0;
         cls[r] = VM_U_OTHER;
-        if (p->fes) continue;
-        if (fint == 0.0 && feff == 0.0
-            && (thr >= 1.0 || (ua < thr && uk < thr && ub < thr))) {
+        if (fes) continue;
+        if (fint == 0.0 && feff == 0.0 && (thr >= 1.0 || umax < thr)) {
             /* at rest and not recruited over the interval: stays 0 */
             fi[r] = 0.0;
             fe[r] = 0.0;
@@ -451,7 +455,7 @@ static void advance_run(const vm_model *m, const pass_in *p, const type_consts *
         /* the rise time constant frozen over the interval, at its middle */
         trs[r] = (uk >= thr && thr < 1.0)
                  ? tc->tfr + tc->tf2 * (tc->fmin + ukk[r] * (uk - thr)) : tc->tfr;
-        if (!(thr >= 1.0 || ((ua >= thr) == (uk >= thr) && (uk >= thr) == (ub >= thr))))
+        if (thr < 1.0 && umin < thr && thr <= umax)
             continue;     /* a threshold crossing */
         Tt = fint - feff >= 0.0 ? trs[r] : tfa[r];
         if (Tt < VM_TF_MIN) Tt = VM_TF_MIN;
@@ -460,8 +464,8 @@ static void advance_run(const vm_model *m, const pass_in *p, const type_consts *
         x2[r] = near ? x1[r] + x1[r] * rel : tau2 / Tt;
         cls[r] = VM_U_PLAIN;
     }
-    /* b. the decays exp(-tau/T) */
-    for (r = 0; r < n; r++) {
+    /* b. the decays exp(-tau/T) (none for FES: its units all go through d.) */
+    for (r = 0; !fes && r < n; r++) {
         if (cls[r] != VM_U_PLAIN) continue;
         a1[r] = two ? vm_exp(-x1[r]) : 1.0;
         if (near) {
@@ -474,7 +478,7 @@ static void advance_run(const vm_model *m, const pass_in *p, const type_consts *
     /* c. the cascades on the branch the unit starts on (the envelope target
      * linear in time in each piece); a unit whose f_int - f_eff changes sign
      * within a piece is left to d. */
-    for (r = 0; r < n; r++) {
+    for (r = 0; !fes && r < n; r++) {
         const double thr = uthr[r], kk = ukk[r];
         double fir = fi[r], fer = fe[r];
         int rise, on;
@@ -508,9 +512,9 @@ static void advance_run(const vm_model *m, const pass_in *p, const type_consts *
         y[k + 1] = fer;
         /* sag (SPEC 4): the target switches where f_eff crosses 0.1 */
         if (tc->hs) {
-            int on = p->fes ? tc->fenv_a > VM_SAG_SWITCH : feff >= VM_SAG_SWITCH;
+            int on = fes ? tc->fenv_a > VM_SAG_SWITCH : feff >= VM_SAG_SWITCH;
             double aSx = on ? tc->aS2 : tc->aS1;
-            if (!p->fes && on != (fer >= VM_SAG_SWITCH)) {
+            if (!fes && on != (fer >= VM_SAG_SWITCH)) {
                 double ts = p->tau * (VM_SAG_SWITCH - feff) / (fer - feff);
                 S = aSx + (S - aSx) * vm_exp(-ts * tc->iTS);
                 aSx = on ? tc->aS1 : tc->aS2;
@@ -529,7 +533,7 @@ static void advance_run(const vm_model *m, const pass_in *p, const type_consts *
         }
         /* the argument of the new state's Af (Af itself in af_pass) */
         Su = tc->hs ? S : 1.0;
-        fa = p->fes ? tc->fenv_n : fer;
+        fa = fes ? tc->fenv_n : fer;
         if (fa <= 0.0 || Su <= 0.0 || tc->Yn <= 0.0) {
             A[ku] = 0.0;     /* Af = 0 and all its derivatives vanish */
             continue;
@@ -550,13 +554,14 @@ static void advance_run(const vm_model *m, const pass_in *p, const type_consts *
  * type, SPEC 4), the next cache's dAf/dL, dAf/dt (A[ku + 2], A[ku + 3]) and
  * the type's force coefficients, sums over its units (SPEC 4 "CE force"; see
  * units_pass) ---- */
-static void rates_run(const vm_model *m, const pass_in *p, const type_consts *tc, int j0,
-                      int n, const double *y, double *A, double *dA, double *C, double *dC)
+VM_FORCE_INLINE void rates_run(const vm_model *m, const pass_in *p, const type_consts *tc, int j0,
+                         int n, const double *y, double *A, double *dA, double *C, double *dC,
+                         const int bc, const int fes, const int nc)
 {
     const int nt = m->nt, i = m->ut[j0], base = 3 + nt + 4 * j0;
     const int off = VM_UNIT_OFF * nt + 4 * j0;
     const double *uthr = m->uthr + j0, *ukk = m->ukk + j0, *up = m->up + j0;
-    const int bc = p->bc, fes = p->fes, nc = p->nc, hs = tc->hs, hy = tc->hy;
+    const int hs = tc->hs, hy = tc->hy;
     const double ub = p->ub, dYn = tc->dY / tc->Yn, dnf_t = tc->dnf_t, iTS = tc->iTS;
     const double Ueff = p->Ueff, D = p->D, dD = p->dD, dUe = p->dUe;
     const double Tfes = fes ? (tc->tp[VM_T_TF3] + tc->tp[VM_T_TF4] * p->uon_n) / p->Lc : 0.0;
@@ -591,18 +596,22 @@ static void rates_run(const vm_model *m, const pass_in *p, const type_consts *tc
         /* dAf/dt through S and Y (dAf/dS = dq/S, dAf/dY = dq/Y) and, but for
          * FES (Af from f), f_eff: dq/f_eff df_eff/dt, df_eff/dt = (f_int - f_eff)/Tf */
         dsy = 0.0;
-        if (hs) {
-            int on = fes ? tc->fenv_n > VM_SAG_SWITCH : feff >= VM_SAG_SWITCH;
-            double aSx = on ? tc->aS2 : tc->aS1;
-            dsy = dq / S * (aSx - S) * iTS;
-        }
-        if (hy) dsy += dq * dYn;
         dfe = 0.0;
         if (fes) {
+            if (hs) dsy = dq / S * (tc->fenv_n > VM_SAG_SWITCH ? tc->aS2 - S : tc->aS1 - S) * iTS;
+            if (hy) dsy += dq * dYn;
             dfe = (fint - feff) / Tf;
             daf = dsy;
         } else {
-            daf = dq * (fint - feff) / (feff * Tf) + dsy;
+            /* dq ((f_int - f_eff)/(f_eff Tf) + (aSx - S)/(S TS)) in one division */
+            double num = fint - feff, den = feff * Tf;
+            if (hs) {
+                double aSx = feff >= VM_SAG_SWITCH ? tc->aS2 : tc->aS1;
+                num = num * S + (aSx - S) * iTS * den;
+                den *= S;
+            }
+            daf = dq * num / den;
+            if (hy) daf += dq * dYn;
         }
         A[ku + 2] = aL;
         A[ku + 3] = daf;
@@ -635,6 +644,29 @@ static void rates_run(const vm_model *m, const pass_in *p, const type_consts *tc
     C[nt + i] = sCt;
 }
 
+/* the runs of consecutive units of one fiber type (at most VM_RUN), each
+ * through 1. its filters over the interval and the argument of its new Af,
+ * 2. the new Af, 3. the rates, the next cache and the sums. Inline with the
+ * strategy's flags constant: each strategy gets a copy without the others'
+ * branches */
+VM_FORCE_INLINE void units_runs(const vm_model *m, const pass_in *p, double *y, double *A,
+                          double *dA, double *C, double *dC, const int bc, const int fes,
+                          const int nc)
+{
+    const int nu = m->nu, off = VM_UNIT_OFF * m->nt, *ut = m->ut;
+    int j, j1;
+    for (j = 0; j < nu; j = j1) {
+        type_consts tr;
+        const int t = ut[j], jmax = nu - j < VM_RUN ? nu : j + VM_RUN;
+        j1 = j + 1;
+        while (j1 < jmax && ut[j1] == t) j1++;
+        type_setup(m, t, p, A, &tr);
+        advance_run(m, p, &tr, j, j1 - j, y, A, bc, fes);
+        af_pass(A + off + 4 * j, j1 - j);
+        rates_run(m, p, &tr, j, j1 - j, y, A, dA, C, dC, bc, fes, nc);
+    }
+}
+
 /* ---- the unit side of one step (one pass over the units: stages 1, 2,
  * then 3, 4, 5 for each run of consecutive units of one fiber type) ----
  * 1. Advance Y, Ueff and every unit's filters over tau = tau1 + tau2 with
@@ -654,12 +686,11 @@ static void units_pass(const vm_model *m, double tau1, double tau2, double L, do
                        double *y, double *A, double *dA, double *C, double *dC,
                        int use_cache, double Lref, double tx)
 {
-    const int strat = m->strat, nt = m->nt, nu = m->nu, off = VM_UNIT_OFF * nt;
+    const int strat = m->strat, nt = m->nt, nu = m->nu;
     const int nc = strat == VM_S_NC;
     const double tau = tau1 + tau2;
-    const int *ut = m->ut;
     double dLc, Lc;
-    int i, j, j1;
+    int i;
     pass_in p;
 
     Lc = vm_clampL(L, &dLc);
@@ -702,17 +733,11 @@ static void units_pass(const vm_model *m, double tau1, double tau2, double L, do
         TU = ub >= Ueff ? VM_TU_RISE : VM_TU_FALL;
         p.dUe = (ub - Ueff) / TU;
     }
-    /* ---- runs of consecutive units of one fiber type, each through
-     * 1. its filters over the interval and the argument of its new Af,
-     * 2. the new Af, 3. the rates, the next cache and the sums ---- */
-    for (j = 0; j < nu; j = j1) {
-        type_consts tr;
-        j1 = j + 1;
-        while (j1 < nu && j1 - j < VM_RUN && ut[j1] == ut[j]) j1++;
-        type_setup(m, ut[j], &p, A, &tr);
-        advance_run(m, &p, &tr, j, j1 - j, y, A);
-        af_pass(A + off + 4 * j, j1 - j);
-        rates_run(m, &p, &tr, j, j1 - j, y, A, dA, C, dC);
+    switch (strat) {
+    case VM_S_BC: units_runs(m, &p, y, A, dA, C, dC, 1, 0, 0); break;
+    case VM_S_FES: units_runs(m, &p, y, A, dA, C, dC, 0, 1, 0); break;
+    case VM_S_NC: units_runs(m, &p, y, A, dA, C, dC, 0, 0, 1); break;
+    default: units_runs(m, &p, y, A, dA, C, dC, 0, 0, 0); break;
     }
 }
 

@@ -10,9 +10,16 @@
 
 #if defined(_MSC_VER)
 #define VM_INLINE static __inline
+#define VM_FORCE_INLINE static __forceinline
+#elif defined(__GNUC__)
+#define VM_INLINE static inline
+#define VM_FORCE_INLINE static inline __attribute__((always_inline))
 #else
 #define VM_INLINE static inline
+#define VM_FORCE_INLINE static inline
 #endif
+/* VM_FORCE_INLINE: a large function inlined where it is called with
+ * constant flags (one copy per strategy without the others' branches) */
 
 /* ---- numbers of SPEC 3, 4 and of the fast scheme ---- */
 #define VM_TU_RISE 0.03      /* s: Natural Continuous Ueff time constant, U >= Ueff (SPEC 3) */
