@@ -741,6 +741,83 @@ static void units_pass(const vm_model *m, double tau1, double tau2, double L, do
     }
 }
 
+/* ---- the curves of the (L, V) solve, evaluated at every Newton iteration:
+ * the expressions of vm_tendon, vm_pe1 and vm_fv (vm_internal.h; the
+ * reference right-hand side keeps those) with the muscle's quotients taken
+ * once (vm_lv_quot), the kernel's exp, one division per curve ---- */
+
+/* log(1 + e^x) and 1 / (1 + e^-x) from one exponential (vm_softplus_sigmoid);
+ * log1p(e) by its series of degree 6 for e < VM_LOG1P_SERIES */
+VM_INLINE void lv_softplus_sigmoid(double x, double *sp, double *sg)
+{
+    double e, l, ie;
+    if (x < -VM_EXP_MAX) { *sp = 0.0; *sg = 0.0; return; }
+    e = vm_exp(-fabs(x));
+    if (e < VM_LOG1P_SERIES) {
+        /* e - e^2/2 + e^3/3 - e^4/4 + e^5/5 - e^6/6 */
+        double e2 = e * e;
+        l = e - e2 * ((0.5 - e * (1.0 / 3.0)) + e2 * (0.25 - e * 0.2 + e2 * (1.0 / 6.0)));
+    } else {
+        l = log1p(e);
+    }
+    ie = 1.0 / (1.0 + e);
+    if (x >= 0.0) { *sp = x + l; *sg = ie; }
+    else { *sp = l; *sg = e * ie; }
+}
+
+/* Tendon (SE, as vm_tendon): Fse = cT kT ln(exp((Lse - LrT)/kT) + 1),
+ * Lse = (Lmt - L0 L)/L0T; *d = dFse/dL */
+VM_INLINE double lv_tendon(const vm_model *m, double lmt, double L, double *d)
+{
+    const double *G = m->G;
+    double x = ((lmt - G[VM_G_L0] * L) * m->q.iL0T - G[VM_G_LRT]) * m->q.ikT, sp, sg;
+    lv_softplus_sigmoid(x, &sp, &sg);
+    *d = m->q.dT * sg;
+    return m->q.cTkT * sp;
+}
+
+/* PE1 (as vm_pe1): Fpe1 = c1 k1 ln(exp((L/Lmax - Lr1)/k1) + 1) + eta V;
+ * *d = dFpe1/dL */
+VM_INLINE double lv_pe1(const vm_model *m, double L, double V, double *d)
+{
+    const double *G = m->G;
+    double x = (L * m->q.iLmax - G[VM_G_LR1]) * m->q.ik1, sp, sg;
+    lv_softplus_sigmoid(x, &sp, &sg);
+    *d = m->q.c1L * sg;
+    return m->q.c1k1 * sp + G[VM_G_ETA] * V;
+}
+
+/* FV (as vm_fv): (Vmax - V)/(Vmax + (cV0 + cV1 L) V) for V <= 0,
+ * (bV - (aV0 + aV1 L + aV2 L^2) V)/(bV + V) for V > 0; derivatives in L, V */
+VM_INLINE double lv_fv(const double *tp, double Lc, double dLc, double V, double *dL,
+                       double *dV)
+{
+    double vmax = tp[VM_T_VMAX];
+    if (V <= 0.0) {
+        double c = tp[VM_T_CV0] + tp[VM_T_CV1] * Lc;
+        double den = vmax + c * V;
+        double lim = -VM_FV_DEN_MIN * fabs(vmax), id, f;
+        if (den > lim) {
+            id = 1.0 / lim;
+            *dL = 0.0;
+            *dV = -id;
+            return (vmax - V) * id;
+        }
+        id = 1.0 / den;
+        f = (vmax - V) * id;
+        *dL = -f * tp[VM_T_CV1] * V * id * dLc;
+        *dV = -(1.0 + f * c) * id;
+        return f;
+    } else {
+        double bv = tp[VM_T_BV];
+        double a = tp[VM_T_AV0] + tp[VM_T_AV1] * Lc + tp[VM_T_AV2] * Lc * Lc;
+        double id = 1.0 / (bv + V), f = (bv - a * V) * id;
+        *dL = -(tp[VM_T_AV1] + 2.0 * tp[VM_T_AV2] * Lc) * V * id * dLc;
+        *dV = -(a + f) * id;
+        return f;
+    }
+}
+
 /* CE force (SPEC 4 "CE force", clipped at >= 0) and its derivatives in
  * (L, V), the unit aggregates frozen (linear in L - Lref and in time tau) */
 VM_INLINE double lv_force(const vm_model *m, double L, double V, double Lref, double tau,
@@ -749,7 +826,7 @@ VM_INLINE double lv_force(const vm_model *m, double L, double V, double Lref, do
 {
     const double *G = m->G;
     const int nt = m->nt, ofl = VM_UNIT_OFF * nt + 4 * m->nu;
-    double dLc, Lc = vm_clampL(L, &dLc), dfp1, fp1 = vm_pe1(G, L, V, &dfp1);
+    double dLc, Lc = vm_clampL(L, &dLc), dfp1, fp1 = lv_pe1(m, L, V, &dfp1);
     double dfp2, fp2 = vm_pe2(G, L, &dfp2), dl = L - Lref, f, gL_, gV_;
     int i;
     if (!fes) {
@@ -759,7 +836,7 @@ VM_INLINE double lv_force(const vm_model *m, double L, double V, double Lref, do
             if (a == 0.0 && dA[i] == 0.0) continue;
             dfl = A[ofl + 2 * i + 1];
             fl = A[ofl + 2 * i] + dfl * dl;
-            fv = vm_fv(m->TP + i * VM_NTP, Lc, dLc, V, &fvL, &fvV);
+            fv = lv_fv(m->TP + i * VM_NTP, Lc, dLc, V, &fvL, &fvV);
             g = fl * fv;
             /* a < 0 (the linear extrapolation of an Af near 0) times a
              * compressive fp2 + g < 0 would pull: none. (At short lengths fp2
@@ -780,7 +857,7 @@ VM_INLINE double lv_force(const vm_model *m, double L, double V, double Lref, do
             if (a == 0.0 && dA[i] == 0.0) continue;
             dfl = A[ofl + 2 * i + 1];
             fl = A[ofl + 2 * i] + dfl * dl;
-            fv = vm_fv(m->TP + i * VM_NTP, Lc, dLc, V, &fvL, &fvV);
+            fv = lv_fv(m->TP + i * VM_NTP, Lc, dLc, V, &fvL, &fvV);
             g = fl * fv;
             f += a * g;
             gL_ += dA[i] * g + a * (dfl * fv + fl * fvL);
@@ -813,7 +890,7 @@ static void lv_stage(const vm_model *m, double h, double gam, double L0s, double
     double L = Lg, V = Vg, dfse = 0.0;
     int it;
     for (it = 0; it < VM_NEWTON_MAXIT; it++) {
-        double fL, fV, fse = vm_tendon(m->G, t_lmt, L, &dfse);
+        double fL, fV, fse = lv_tendon(m, t_lmt, L, &dfse);
         double fce = lv_force(m, L, V, Lref, tau, A, dA, C, dC, fes, &fL, &fV);
         double fv_ = KM * (fse - fce);
         double r1 = L - L0s - kL - hg * V;
@@ -821,9 +898,9 @@ static void lv_stage(const vm_model *m, double h, double gam, double L0s, double
         double j11 = 1.0, j12 = -hg;
         double j21 = -hg * KM * (dfse - fL);
         double j22 = 1.0 + hg * KM * fV;
-        double det = j11 * j22 - j12 * j21;
-        double dL = (r1 * j22 - j12 * r2) / det;
-        double dV = (j11 * r2 - j21 * r1) / det;
+        double idet = 1.0 / (j11 * j22 - j12 * j21);
+        double dL = (r1 * j22 - j12 * r2) * idet;
+        double dV = (j11 * r2 - j21 * r1) * idet;
         if (!(fabs(dL) <= 1e300 && fabs(dV) <= 1e300)) break;  /* an overflowed (NaN,
                                  inf) update is never taken: the results stay finite */
         L -= dL;

@@ -32,6 +32,8 @@
 #define VM_U_OFF 1e-300      /* 1 - Af floor in the effective-length law */
 #define VM_EXP_MAX 700.0     /* exponent cap (overflow) */
 #define VM_FV_DEN_MIN 1e-3   /* FV's lengthening denominator kept <= -this * |Vmax| */
+#define VM_LOG1P_SERIES 9.765625e-4  /* 2^-10: log1p(e) by its series of degree 6 below this
+                                    (truncation below e^7/7: 1.4e-19 relative) */
 
 /* fast scheme */
 #define VM_NEWTON_TOL_L 1e-7 /* Newton stop |dL| < tol (1 + |L|) */
@@ -73,9 +75,17 @@
 #define VM_MAX_STEPS 100000000   /* internal steps per input interval, at most */
 #define VM_UNIT_OFF 6        /* cache: per-type blocks before the per-unit entries */
 
+/* the muscle's quotients that the fast scheme's (L, V) solve takes at every
+ * Newton iteration (vm_fast.c: lv_tendon, lv_pe1), computed once per model */
+typedef struct {
+    double iL0T, ikT, cTkT, dT;     /* tendon: 1/L0T, 1/kT, cT kT, -cT L0/L0T */
+    double iLmax, ik1, c1k1, c1L;   /* PE1: 1/Lmax, 1/k1, c1 k1, c1/Lmax */
+} vm_lv_quot;
+
 struct vm_model {
     int nt, nu, strat;
     double G[VM_NG];
+    vm_lv_quot q;
     double *TP;      /* nt * VM_NTP */
     int *ut;         /* nu */
     double *up;      /* nu */

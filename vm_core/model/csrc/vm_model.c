@@ -51,6 +51,14 @@ vm_model *vm_model_new(int nt, int nu, const double *G, const double *TP,
     m->nu = nu;
     m->strat = strat;
     memcpy(m->G, G, sizeof(m->G));
+    m->q.iL0T = 1.0 / G[VM_G_L0T];
+    m->q.ikT = 1.0 / G[VM_G_KT];
+    m->q.cTkT = G[VM_G_CT] * G[VM_G_KT];
+    m->q.dT = -G[VM_G_CT] * G[VM_G_L0] / G[VM_G_L0T];
+    m->q.iLmax = 1.0 / G[VM_G_LMAX];
+    m->q.ik1 = 1.0 / G[VM_G_K1];
+    m->q.c1k1 = G[VM_G_C1] * G[VM_G_K1];
+    m->q.c1L = G[VM_G_C1] / G[VM_G_LMAX];
     m->TP = (double *)malloc(sizeof(double) * (size_t)nt * VM_NTP);
     m->ut = (int *)malloc(sizeof(int) * (size_t)(nu > 0 ? nu : 1));
     m->up = (double *)malloc(sizeof(double) * (size_t)(nu > 0 ? nu : 1));
