@@ -33,6 +33,13 @@ VM_INLINE void cascade_a(double *fint, double *feff, double g0, double sl, doubl
     *feff = (d2 + d1 * x) * a + g1 - 2.0 * sT;
 }
 
+/* cascade_a with no target (g = 0: a unit not recruited, decaying) */
+VM_INLINE void cascade_decay(double *fint, double *feff, double x, double a)
+{
+    *feff = (*feff + *fint * x) * a;
+    *fint = *fint * a;
+}
+
 VM_INLINE void cascade(double *fint, double *feff, double g0, double sl, double T, double tau)
 {
     double x = tau / T;
@@ -418,6 +425,7 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
      * exponent x2 = x1 (1 + rel) and decay exp(-x2) = exp(-x1) exp(-x1 rel)
      * from the first's, |x1 rel| <= 1e-6 */
     const int near = two && fabs(tau2 - tau1) <= VM_TAU_NEAR * tau1;
+    const int same = two && tau2 == tau1;     /* (then rel = 0: x2 = x1, exp(-x2) = exp(-x1)) */
     const double rel = near ? (tau2 - tau1) / tau1 : 0.0;
     double fi[VM_RUN], fe[VM_RUN], om[VM_RUN], trs[VM_RUN], tfa[VM_RUN], T[VM_RUN];
     double x1[VM_RUN], x2[VM_RUN], a1[VM_RUN], a2[VM_RUN];
@@ -430,14 +438,17 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
         double af, Tt;
         fi[r] = fint;
         fe[r] = feff;
-        om[r] = 1.0;
-        trs[r] = tfa[r] = 0.0;
-        cls[r] = VM_U_OTHER;
-        if (fes) continue;
-        if (fint == 0.0 && feff == 0.0 && (thr >= 1.0 || umax < thr)) {
+        if (fes) {
+            om[r] = 1.0;
+            trs[r] = tfa[r] = 0.0;
+            cls[r] = VM_U_OTHER;
+            continue;
+        }
+        if ((thr >= 1.0 || umax < thr) && fint == 0.0 && feff == 0.0) {
             /* at rest and not recruited over the interval: stays 0 */
             fi[r] = 0.0;
             fe[r] = 0.0;
+            om[r] = 1.0;
             cls[r] = VM_U_REST;
             continue;
         }
@@ -455,20 +466,24 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
         /* the rise time constant frozen over the interval, at its middle */
         trs[r] = (uk >= thr && thr < 1.0)
                  ? tc->tfr + tc->tf2 * (tc->fmin + ukk[r] * (uk - thr)) : tc->tfr;
-        if (thr < 1.0 && umin < thr && thr <= umax)
-            continue;     /* a threshold crossing */
+        if (thr < 1.0 && umin < thr && thr <= umax) {
+            cls[r] = VM_U_OTHER;     /* a threshold crossing */
+            continue;
+        }
         Tt = fint - feff >= 0.0 ? trs[r] : tfa[r];
         if (Tt < VM_TF_MIN) Tt = VM_TF_MIN;
         T[r] = Tt;
         x1[r] = tau1 / Tt;
-        x2[r] = near ? x1[r] + x1[r] * rel : tau2 / Tt;
+        x2[r] = same ? x1[r] : (near ? x1[r] + x1[r] * rel : tau2 / Tt);
         cls[r] = VM_U_PLAIN;
     }
     /* b. the decays exp(-tau/T) (none for FES: its units all go through d.) */
     for (r = 0; !fes && r < n; r++) {
         if (cls[r] != VM_U_PLAIN) continue;
         a1[r] = two ? vm_exp(-x1[r]) : 1.0;
-        if (near) {
+        if (same) {
+            a2[r] = a1[r];
+        } else if (near) {
             double d = x1[r] * rel;
             a2[r] = d == 0.0 ? a1[r] : a1[r] * (1.0 - d * (1.0 - 0.5 * d));
         } else {
@@ -486,12 +501,18 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
         rise = fir - fer >= 0.0;
         on = thr < 1.0 && uk >= thr;
         if (two) {
-            cascade_a(&fir, &fer, on ? tc->fmin + kk * (ua - thr) : 0.0,
-                      on ? kk * p->su1 : 0.0, T[r], tau1, x1[r], a1[r]);
+            if (on)
+                cascade_a(&fir, &fer, tc->fmin + kk * (ua - thr), kk * p->su1, T[r], tau1,
+                          x1[r], a1[r]);
+            else
+                cascade_decay(&fir, &fer, x1[r], a1[r]);
             if ((fir - fer >= 0.0) != rise) { cls[r] = VM_U_OTHER; continue; }
         }
-        cascade_a(&fir, &fer, on ? tc->fmin + kk * (uk - thr) : 0.0, on ? kk * p->su2 : 0.0,
-                  T[r], tau2, x2[r], a2[r]);
+        if (on)
+            cascade_a(&fir, &fer, tc->fmin + kk * (uk - thr), kk * p->su2, T[r], tau2, x2[r],
+                      a2[r]);
+        else
+            cascade_decay(&fir, &fer, x2[r], a2[r]);
         if ((fir - fer >= 0.0) != rise) { cls[r] = VM_U_OTHER; continue; }
         fi[r] = fir;
         fe[r] = fer;
@@ -507,7 +528,7 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
     for (r = 0; r < n; r++) {
         const int k = base + 4 * r, ku = off + 4 * r;
         const double feff = y[k + 1], fer = fe[r];
-        double S = y[k + 2], Su, fa;
+        double S = y[k + 2], Leff = 1.0, Su, fa;
         y[k] = fi[r];
         y[k + 1] = fer;
         /* sag (SPEC 4): the target switches where f_eff crosses 0.1 */
@@ -529,7 +550,8 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
         if (bc) {
             double e = p->L - y[k + 3], omr = om[r] > VM_U_OFF ? om[r] : VM_U_OFF;
             /* L - e / sqrt(1 + e^2 eL/(1 - Af)), one division */
-            y[k + 3] = p->L - e * sqrt(omr / (omr + e * e * tc->eL));
+            Leff = p->L - e * sqrt(omr / (omr + e * e * tc->eL));
+            y[k + 3] = Leff;
         }
         /* the argument of the new state's Af (Af itself in af_pass) */
         Su = tc->hs ? S : 1.0;
@@ -539,7 +561,7 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
             continue;
         }
         if (bc) {
-            double Leff = y[k + 3], dn;
+            double dn;
             double nfu = vm_type_nf(tp, Leff > VM_LCLAMP_LO ? Leff : VM_LCLAMP_LO, &dn);
             A[ku] = tc->Yn * Su * fa / (tp[VM_T_AF] * nfu);
             A[ku + 1] = nfu;
