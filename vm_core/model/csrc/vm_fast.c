@@ -291,10 +291,11 @@ static void yield_along(const vm_model *m, double hh, double vb, double *Yw)
 
 /* ---- stage 4: Af = 1 - exp(-x^nf) (SPEC 4) of nu units from the argument
  * x = U[4j] and the exponent nf = U[4j + 1] (x <= 0: Af = 0), as af_from_x computes it:
- * U[4j..] = Af, 1 - Af, nf x^nf, x^nf (ln x - 1). One transcendental function
+ * U[4j..] = Af, 1 - Af, nf x^nf, x^nf (ln x - 1) (the last, for dAf/dL, not
+ * for Brown & Cheng: its nf follows the unit's own Leff). One transcendental function
  * per loop, so that the units' calls overlap (log -> exp -> exp of one unit
  * in series wait on each other) */
-VM_FORCE_INLINE void af_pass(double *U, int nu)
+VM_FORCE_INLINE void af_pass(double *U, int nu, const int bc)
 {
     int j;
     for (j = 0; j < nu; j++)       /* ln x (kept in U[4j + 3]) */
@@ -312,7 +313,7 @@ VM_FORCE_INLINE void af_pass(double *U, int nu)
             u[0] = 1.0 - om;
             u[1] = om;
             u[2] = q * nf;
-            u[3] = q * (lz - 1.0);
+            if (!bc) u[3] = q * (lz - 1.0);     /* (Brown & Cheng: no dAf/dL, unused) */
         } else {
             u[0] = 0.0;
             u[1] = 1.0;
@@ -427,7 +428,7 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
     const int near = two && fabs(tau2 - tau1) <= VM_TAU_NEAR * tau1;
     const int same = two && tau2 == tau1;     /* (then rel = 0: x2 = x1, exp(-x2) = exp(-x1)) */
     const double rel = near ? (tau2 - tau1) / tau1 : 0.0;
-    double fi[VM_RUN], fe[VM_RUN], om[VM_RUN], trs[VM_RUN], tfa[VM_RUN], T[VM_RUN];
+    double fi[VM_RUN], fe[VM_RUN], om[VM_RUN], afs[VM_RUN], T[VM_RUN];
     double x1[VM_RUN], x2[VM_RUN], a1[VM_RUN], a2[VM_RUN];
     int cls[VM_RUN], r;
     /* a. the class of each unit; for the common one its time constants, the
@@ -440,7 +441,7 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
         fe[r] = feff;
         if (fes) {
             om[r] = 1.0;
-            trs[r] = tfa[r] = 0.0;
+            afs[r] = 0.0;
             cls[r] = VM_U_OTHER;
             continue;
         }
@@ -462,15 +463,18 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
             af = unit_af(bc, feff, tc->hs ? y[k + 2] : 1.0, tc->Ya, bc ? y[k + 3] : 1.0, tp,
                          tc->nf_t, tc->inv_t, &om[r]);
         }
-        tfa[r] = tc->tf3 + tc->tf4 * af;
-        /* the rise time constant frozen over the interval, at its middle */
-        trs[r] = (uk >= thr && thr < 1.0)
-                 ? tc->tfr + tc->tf2 * (tc->fmin + ukk[r] * (uk - thr)) : tc->tfr;
+        afs[r] = af;
         if (thr < 1.0 && umin < thr && thr <= umax) {
             cls[r] = VM_U_OTHER;     /* a threshold crossing */
             continue;
         }
-        Tt = fint - feff >= 0.0 ? trs[r] : tfa[r];
+        /* the time constant of the branch it starts on: rise (frozen over the
+         * interval, at its middle) or fall */
+        if (fint - feff >= 0.0)
+            Tt = (uk >= thr && thr < 1.0)
+                 ? tc->tfr + tc->tf2 * (tc->fmin + ukk[r] * (uk - thr)) : tc->tfr;
+        else
+            Tt = tc->tf3 + tc->tf4 * af;
         if (Tt < VM_TF_MIN) Tt = VM_TF_MIN;
         T[r] = Tt;
         x1[r] = tau1 / Tt;
@@ -520,9 +524,15 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
     /* d. the others, from the state at the start */
     for (r = 0; r < n; r++) {
         const int k = base + 4 * r;
+        const double thr = uthr[r];
+        double trs;
         if (cls[r] != VM_U_OTHER) continue;
+        /* the rise time constant frozen over the interval, at its middle (the
+         * fall one from Af; FES: advance_unit's own) */
+        trs = fes ? 0.0 : (uk >= thr && thr < 1.0)
+              ? tc->tfr + tc->tf2 * (tc->fmin + ukk[r] * (uk - thr)) : tc->tfr;
         advance_unit(m, p, tc, j0 + r, &fi[r], &fe[r], tc->hs ? y[k + 2] : 1.0,
-                     bc ? y[k + 3] : 1.0, trs[r], tfa[r], &om[r]);
+                     bc ? y[k + 3] : 1.0, trs, fes ? 0.0 : tc->tf3 + tc->tf4 * afs[r], &om[r]);
     }
     /* e. sag, effective length, the argument of the new Af */
     for (r = 0; r < n; r++) {
@@ -604,11 +614,9 @@ VM_FORCE_INLINE void rates_run(const vm_model *m, const pass_in *p, const type_c
         S = y[k + 2];
         thr = uthr[r];
         if (fint - feff >= 0.0) {
-            double fenv;
-            if (fes) fenv = tc->fenv_n;
-            else if (ub >= thr && thr < 1.0) fenv = tc->fmin + ukk[r] * (ub - thr);
-            else fenv = 0.0;
-            Tf = tc->tfr + tc->tf2 * fenv;
+            if (fes) Tf = tc->tfr + tc->tf2 * tc->fenv_n;
+            else if (ub >= thr && thr < 1.0) Tf = tc->tfr + tc->tf2 * (tc->fmin + ukk[r] * (ub - thr));
+            else Tf = tc->tfr;     /* (no envelope) */
         } else if (fes) {
             Tf = Tfes;
         } else {
@@ -654,7 +662,7 @@ VM_FORCE_INLINE void rates_run(const vm_model *m, const pass_in *p, const type_c
             sAt += w * daf + dw * af;
         } else {
             sA += af * pj;
-            sdA += aL * pj;
+            if (!bc) sdA += aL * pj;     /* (Brown & Cheng: aL = 0) */
             sAt += daf * pj;
         }
     }
@@ -684,7 +692,7 @@ VM_FORCE_INLINE void units_runs(const vm_model *m, const pass_in *p, double *y, 
         while (j1 < jmax && ut[j1] == t) j1++;
         type_setup(m, t, p, A, &tr);
         advance_run(m, p, &tr, j, j1 - j, y, A, bc, fes);
-        af_pass(A + off + 4 * j, j1 - j);
+        af_pass(A + off + 4 * j, j1 - j, bc);
         rates_run(m, p, &tr, j, j1 - j, y, A, dA, C, dC, bc, fes, nc);
     }
 }
