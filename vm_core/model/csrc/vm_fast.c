@@ -129,7 +129,7 @@ typedef struct {
     int hs, hy;               /* the type has sag, yield */
     double Ya, Yn;            /* Y over the interval (its middle), at its end */
     double iTS, eS, aS1, aS2; /* sag: 1/TS, exp(-tau/TS), its two targets */
-    double eL;                /* effective length: 2 tau/TL */
+    double eL, iTL;           /* effective length: 2 tau/TL, 1/TL */
     double fenv_a, fenv_n;    /* FES: f/f0.5 over the interval, at its end */
     double dnf_t, dY;         /* dnf_t/dL, dY/dt at the end */
 } type_consts;
@@ -348,6 +348,7 @@ static void type_setup(const vm_model *m, int i, const pass_in *p, const double 
     tc->aS1 = tp[VM_T_AS1];
     tc->aS2 = tp[VM_T_AS2];
     tc->eL = 2.0 * p->tau / tp[VM_T_TL];
+    tc->iTL = p->bc ? 1.0 / tp[VM_T_TL] : 0.0;
     tc->fmin = tp[VM_T_FMIN];
     tc->fenv_a = tc->fenv_n = 0.0;
     if (p->fes) {
@@ -410,7 +411,8 @@ static void advance_unit(const vm_model *m, const pass_in *p, const type_consts 
  * and needs one exp(-tau/T) (two when the two half steps differ by more than
  * VM_TAU_NEAR); the others go through advance_unit ---- */
 VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type_consts *tc,
-                           int j0, int n, double *y, double *A, const int bc, const int fes)
+                           int j0, int n, double *y, double *A, double *ilx, const int bc,
+                           const int fes)
 {
     const int nt = m->nt, base = 3 + nt + 4 * j0, off = VM_UNIT_OFF * nt + 4 * j0;
     const double *uthr = m->uthr + j0, *ukk = m->ukk + j0, *tp = tc->tp;
@@ -568,11 +570,16 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
         fa = fes ? tc->fenv_n : fer;
         if (fa <= 0.0 || Su <= 0.0 || tc->Yn <= 0.0) {
             A[ku] = 0.0;     /* Af = 0 and all its derivatives vanish */
+            if (bc) ilx[r] = 0.0;
             continue;
         }
         if (bc) {
-            double dn;
-            double nfu = vm_type_nf(tp, Leff > VM_LCLAMP_LO ? Leff : VM_LCLAMP_LO, &dn);
+            /* nf at Leff (vm_type_nf's expression); *ilx: 1/Leff where nf
+             * follows Leff (not clamped, not floored; else 0), for rates_run */
+            const double Lx = Leff > VM_LCLAMP_LO ? Leff : VM_LCLAMP_LO, iL = 1.0 / Lx;
+            double nfu = tp[VM_T_NF0] + tp[VM_T_NF1] * (iL - 1.0);
+            ilx[r] = Leff > VM_LCLAMP_LO ? iL : 0.0;
+            if (nfu < VM_NF_MIN) { nfu = VM_NF_MIN; ilx[r] = 0.0; }
             A[ku] = tc->Yn * Su * fa / (tp[VM_T_AF] * nfu);
             A[ku + 1] = nfu;
         } else {
@@ -588,13 +595,14 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
  * units_pass) ---- */
 VM_FORCE_INLINE void rates_run(const vm_model *m, const pass_in *p, const type_consts *tc, int j0,
                          int n, const double *y, double *A, double *dA, double *C, double *dC,
-                         const int bc, const int fes, const int nc)
+                         const double *ilx, const int bc, const int fes, const int nc)
 {
     const int nt = m->nt, i = m->ut[j0], base = 3 + nt + 4 * j0;
     const int off = VM_UNIT_OFF * nt + 4 * j0;
     const double *uthr = m->uthr + j0, *ukk = m->ukk + j0, *up = m->up + j0;
     const int hs = tc->hs, hy = tc->hy;
     const double ub = p->ub, dYn = tc->dY / tc->Yn, dnf_t = tc->dnf_t, iTS = tc->iTS;
+    const double nf1 = tc->tp[VM_T_NF1];
     const double Ueff = p->Ueff, D = p->D, dD = p->dD, dUe = p->dUe;
     const double Tfes = fes ? (tc->tp[VM_T_TF3] + tc->tp[VM_T_TF4] * p->uon_n) / p->Lc : 0.0;
     /* the sums in locals (added to in A, each unit would wait on the store of
@@ -645,12 +653,13 @@ VM_FORCE_INLINE void rates_run(const vm_model *m, const pass_in *p, const type_c
         }
         if (bc) {
             /* Brown & Cheng: Af through nf at the unit's effective length,
-             * dAf/dnf = (1 - Af) x^nf (ln x - 1), Leff' = (L - Leff)^3/(TL (1 - Af)) */
-            double Le = y[k + 3], e = p->L - Le, dn;
-            vm_type_nf(tc->tp, Le > VM_LCLAMP_LO ? Le : VM_LCLAMP_LO, &dn);
-            if (Le > VM_LCLAMP_LO && dn != 0.0)
-                daf += om * A[ku + 3] * dn * e * e * e
-                       / (tc->tp[VM_T_TL] * (om > VM_U_OFF ? om : VM_U_OFF));
+             * dAf/dnf = (1 - Af) x^nf (ln x - 1), Leff' = (L - Leff)^3/(TL (1 - Af)),
+             * dnf/dLeff = -nf1/Leff^2 where nf follows Leff (ilx: advance_run);
+             * (1 - Af) / max(1 - Af, VM_U_OFF) = 1 but within 1e-300 of Af = 1 */
+            const double iL = ilx[r], e = p->L - y[k + 3];
+            if (iL != 0.0)
+                daf -= A[ku + 3] * (nf1 * iL * iL) * e * e * e * tc->iTL
+                       * (om > VM_U_OFF ? 1.0 : om / VM_U_OFF);
         } else if (fes && p->f_rate != 0.0) {
             /* FES: Af through f / f0.5 (x linear in it): dAf/df = (1 - Af) nf x^nf / f */
             double daf_f = dq * p->f_rate / p->f_new;
@@ -701,13 +710,14 @@ VM_FORCE_INLINE void units_runs(const vm_model *m, const pass_in *p, double *y, 
     int j, j1;
     for (j = 0; j < nu; j = j1) {
         type_consts tr;
+        double ilx[VM_RUN];     /* Brown & Cheng: 1/Leff (advance_run -> rates_run) */
         const int t = ut[j], jmax = nu - j < VM_RUN ? nu : j + VM_RUN;
         j1 = j + 1;
         while (j1 < jmax && ut[j1] == t) j1++;
         type_setup(m, t, p, A, &tr);
-        advance_run(m, p, &tr, j, j1 - j, y, A, bc, fes);
+        advance_run(m, p, &tr, j, j1 - j, y, A, ilx, bc, fes);
         af_pass(A + off + 4 * j, j1 - j);
-        rates_run(m, p, &tr, j, j1 - j, y, A, dA, C, dC, bc, fes, nc);
+        rates_run(m, p, &tr, j, j1 - j, y, A, dA, C, dC, ilx, bc, fes, nc);
     }
 }
 
