@@ -33,6 +33,13 @@ VM_INLINE void cascade_a(double *fint, double *feff, double g0, double sl, doubl
     *feff = (d2 + d1 * x) * a + g1 - 2.0 * sT;
 }
 
+/* cascade_a with no target (g = 0: a unit not recruited, decaying) */
+VM_INLINE void cascade_decay(double *fint, double *feff, double x, double a)
+{
+    *feff = (*feff + *fint * x) * a;
+    *fint = *fint * a;
+}
+
 VM_INLINE void cascade(double *fint, double *feff, double g0, double sl, double T, double tau)
 {
     double x = tau / T;
@@ -122,7 +129,7 @@ typedef struct {
     int hs, hy;               /* the type has sag, yield */
     double Ya, Yn;            /* Y over the interval (its middle), at its end */
     double iTS, eS, aS1, aS2; /* sag: 1/TS, exp(-tau/TS), its two targets */
-    double eL;                /* effective length: 2 tau/TL */
+    double eL, iTL;           /* effective length: 2 tau/TL, 1/TL */
     double fenv_a, fenv_n;    /* FES: f/f0.5 over the interval, at its end */
     double fenv_s;            /* FES: f/f0.5 at the interval's start */
     double dnf_t, dY;         /* dnf_t/dL, dY/dt at the end */
@@ -290,7 +297,7 @@ static void yield_along(const vm_model *m, double hh, double vb, double *Yw)
  * U[4j..] = Af, 1 - Af, nf x^nf, x^nf (ln x - 1). One transcendental function
  * per loop, so that the units' calls overlap (log -> exp -> exp of one unit
  * in series wait on each other) */
-static void af_pass(double *U, int nu)
+VM_FORCE_INLINE void af_pass(double *U, int nu)
 {
     int j;
     for (j = 0; j < nu; j++)       /* ln x (kept in U[4j + 3]) */
@@ -343,6 +350,7 @@ static void type_setup(const vm_model *m, int i, const pass_in *p, const double 
     tc->aS1 = tp[VM_T_AS1];
     tc->aS2 = tp[VM_T_AS2];
     tc->eL = 2.0 * p->tau / tp[VM_T_TL];
+    tc->iTL = p->bc ? 1.0 / tp[VM_T_TL] : 0.0;
     tc->fmin = tp[VM_T_FMIN];
     tc->fenv_a = tc->fenv_n = tc->fenv_s = 0.0;
     if (p->fes) {
@@ -406,20 +414,27 @@ static void advance_unit(const vm_model *m, const pass_in *p, const type_consts 
  * exponentials overlap: the common unit stays on one branch of the cascade
  * and needs one exp(-tau/T) (two when the two half steps differ by more than
  * VM_TAU_NEAR); the others go through advance_unit ---- */
-static void advance_run(const vm_model *m, const pass_in *p, const type_consts *tc,
-                        int j0, int n, double *y, double *A)
+VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type_consts *tc,
+                           int j0, int n, double *y, double *A, double *ilx, const int bc,
+                           const int fes)
 {
     const int nt = m->nt, base = 3 + nt + 4 * j0, off = VM_UNIT_OFF * nt + 4 * j0;
     const double *uthr = m->uthr + j0, *ukk = m->ukk + j0, *tp = tc->tp;
     const double ua = p->ua, uk = p->uk, ub = p->ub, tau1 = p->tau1, tau2 = p->tau2;
-    const int bc = p->bc, two = tau1 > 0.0;
+    const int two = tau1 > 0.0;
+    /* the activation's range over the interval: a unit with thr <= umin is
+     * recruited throughout, one with thr > umax never, the others cross their
+     * threshold within the interval (two comparisons instead of three pairs) */
+    const double umin = ua < uk ? (ua < ub ? ua : ub) : (uk < ub ? uk : ub);
+    const double umax = ua > uk ? (ua > ub ? ua : ub) : (uk > ub ? uk : ub);
     /* tau2 within a relative VM_TAU_NEAR of tau1 (the steps of one interval,
      * input times a few ulps off a regular grid): the second piece's
      * exponent x2 = x1 (1 + rel) and decay exp(-x2) = exp(-x1) exp(-x1 rel)
      * from the first's, |x1 rel| <= 1e-6 */
     const int near = two && fabs(tau2 - tau1) <= VM_TAU_NEAR * tau1;
+    const int same = two && tau2 == tau1;     /* (then rel = 0: x2 = x1, exp(-x2) = exp(-x1)) */
     const double rel = near ? (tau2 - tau1) / tau1 : 0.0;
-    double fi[VM_RUN], fe[VM_RUN], om[VM_RUN], trs[VM_RUN], tfa[VM_RUN], T[VM_RUN];
+    double fi[VM_RUN], fe[VM_RUN], om[VM_RUN], afs[VM_RUN], T[VM_RUN];
     double x1[VM_RUN], x2[VM_RUN], a1[VM_RUN], a2[VM_RUN];
     int cls[VM_RUN], r;
     /* a. the class of each unit; for the common one its time constants, the
@@ -430,15 +445,17 @@ static void advance_run(const vm_model *m, const pass_in *p, const type_consts *
         double af, Tt;
         fi[r] = fint;
         fe[r] = feff;
-        om[r] = 1.0;
-        trs[r] = tfa[r] = 0.0;
-        cls[r] = VM_U_OTHER;
-        if (p->fes) continue;
-        if (fint == 0.0 && feff == 0.0
-            && (thr >= 1.0 || (ua < thr && uk < thr && ub < thr))) {
+        if (fes) {
+            om[r] = 1.0;
+            afs[r] = 0.0;
+            cls[r] = VM_U_OTHER;
+            continue;
+        }
+        if ((thr >= 1.0 || umax < thr) && fint == 0.0 && feff == 0.0) {
             /* at rest and not recruited over the interval: stays 0 */
             fi[r] = 0.0;
             fe[r] = 0.0;
+            om[r] = 1.0;
             cls[r] = VM_U_REST;
             continue;
         }
@@ -452,24 +469,31 @@ static void advance_run(const vm_model *m, const pass_in *p, const type_consts *
             af = unit_af(bc, feff, tc->hs ? y[k + 2] : 1.0, tc->Ya, bc ? y[k + 3] : 1.0, tp,
                          tc->nf_t, tc->inv_t, &om[r]);
         }
-        tfa[r] = tc->tf3 + tc->tf4 * af;
-        /* the rise time constant frozen over the interval, at its middle */
-        trs[r] = (uk >= thr && thr < 1.0)
+        afs[r] = af;
+        if (thr < 1.0 && umin < thr && thr <= umax) {
+            cls[r] = VM_U_OTHER;     /* a threshold crossing */
+            continue;
+        }
+        /* the time constant of the branch it starts on: rise (frozen over the
+         * interval, at its middle) or fall */
+        if (fint - feff >= 0.0)
+            Tt = (uk >= thr && thr < 1.0)
                  ? tc->tfr + tc->tf2 * (tc->fmin + ukk[r] * (uk - thr)) : tc->tfr;
-        if (!(thr >= 1.0 || ((ua >= thr) == (uk >= thr) && (uk >= thr) == (ub >= thr))))
-            continue;     /* a threshold crossing */
-        Tt = fint - feff >= 0.0 ? trs[r] : tfa[r];
+        else
+            Tt = tc->tf3 + tc->tf4 * af;
         if (Tt < VM_TF_MIN) Tt = VM_TF_MIN;
         T[r] = Tt;
         x1[r] = tau1 / Tt;
-        x2[r] = near ? x1[r] + x1[r] * rel : tau2 / Tt;
+        x2[r] = same ? x1[r] : (near ? x1[r] + x1[r] * rel : tau2 / Tt);
         cls[r] = VM_U_PLAIN;
     }
-    /* b. the decays exp(-tau/T) */
-    for (r = 0; r < n; r++) {
+    /* b. the decays exp(-tau/T) (none for FES: its units all go through d.) */
+    for (r = 0; !fes && r < n; r++) {
         if (cls[r] != VM_U_PLAIN) continue;
         a1[r] = two ? vm_exp(-x1[r]) : 1.0;
-        if (near) {
+        if (same) {
+            a2[r] = a1[r];
+        } else if (near) {
             double d = x1[r] * rel;
             a2[r] = d == 0.0 ? a1[r] : a1[r] * (1.0 - d * (1.0 - 0.5 * d));
         } else {
@@ -479,7 +503,7 @@ static void advance_run(const vm_model *m, const pass_in *p, const type_consts *
     /* c. the cascades on the branch the unit starts on (the envelope target
      * linear in time in each piece); a unit whose f_int - f_eff changes sign
      * within a piece is left to d. */
-    for (r = 0; r < n; r++) {
+    for (r = 0; !fes && r < n; r++) {
         const double thr = uthr[r], kk = ukk[r];
         double fir = fi[r], fer = fe[r];
         int rise, on;
@@ -487,12 +511,18 @@ static void advance_run(const vm_model *m, const pass_in *p, const type_consts *
         rise = fir - fer >= 0.0;
         on = thr < 1.0 && uk >= thr;
         if (two) {
-            cascade_a(&fir, &fer, on ? tc->fmin + kk * (ua - thr) : 0.0,
-                      on ? kk * p->su1 : 0.0, T[r], tau1, x1[r], a1[r]);
+            if (on)
+                cascade_a(&fir, &fer, tc->fmin + kk * (ua - thr), kk * p->su1, T[r], tau1,
+                          x1[r], a1[r]);
+            else
+                cascade_decay(&fir, &fer, x1[r], a1[r]);
             if ((fir - fer >= 0.0) != rise) { cls[r] = VM_U_OTHER; continue; }
         }
-        cascade_a(&fir, &fer, on ? tc->fmin + kk * (uk - thr) : 0.0, on ? kk * p->su2 : 0.0,
-                  T[r], tau2, x2[r], a2[r]);
+        if (on)
+            cascade_a(&fir, &fer, tc->fmin + kk * (uk - thr), kk * p->su2, T[r], tau2, x2[r],
+                      a2[r]);
+        else
+            cascade_decay(&fir, &fer, x2[r], a2[r]);
         if ((fir - fer >= 0.0) != rise) { cls[r] = VM_U_OTHER; continue; }
         fi[r] = fir;
         fe[r] = fer;
@@ -500,24 +530,30 @@ static void advance_run(const vm_model *m, const pass_in *p, const type_consts *
     /* d. the others, from the state at the start */
     for (r = 0; r < n; r++) {
         const int k = base + 4 * r;
+        const double thr = uthr[r];
+        double trs;
         if (cls[r] != VM_U_OTHER) continue;
+        /* the rise time constant frozen over the interval, at its middle (the
+         * fall one from Af; FES: advance_unit's own) */
+        trs = fes ? 0.0 : (uk >= thr && thr < 1.0)
+              ? tc->tfr + tc->tf2 * (tc->fmin + ukk[r] * (uk - thr)) : tc->tfr;
         advance_unit(m, p, tc, j0 + r, &fi[r], &fe[r], tc->hs ? y[k + 2] : 1.0,
-                     bc ? y[k + 3] : 1.0, trs[r], tfa[r], &om[r]);
+                     bc ? y[k + 3] : 1.0, trs, fes ? 0.0 : tc->tf3 + tc->tf4 * afs[r], &om[r]);
     }
     /* e. sag, effective length, the argument of the new Af */
     for (r = 0; r < n; r++) {
         const int k = base + 4 * r, ku = off + 4 * r;
         const double feff = y[k + 1], fer = fe[r];
-        double S = y[k + 2], Su, fa;
+        double S = y[k + 2], Leff = 1.0, Su, fa;
         y[k] = fi[r];
         y[k + 1] = fer;
         /* sag (SPEC 4): the target switches where f_eff (FES: f / f0.5)
          * crosses 0.1, located within the interval (f_eff, f linear in it) */
         if (tc->hs) {
-            const double fa0 = p->fes ? tc->fenv_s : feff, fa1 = p->fes ? tc->fenv_n : fer;
+            const double fa0 = fes ? tc->fenv_s : feff, fa1 = fes ? tc->fenv_n : fer;
             /* (FES switches above 0.1, the natural strategies at 0.1: as vm_rhs) */
-            int on = p->fes ? fa0 > VM_SAG_SWITCH : fa0 >= VM_SAG_SWITCH;
-            int on1 = p->fes ? fa1 > VM_SAG_SWITCH : fa1 >= VM_SAG_SWITCH;
+            int on = fes ? fa0 > VM_SAG_SWITCH : fa0 >= VM_SAG_SWITCH;
+            int on1 = fes ? fa1 > VM_SAG_SWITCH : fa1 >= VM_SAG_SWITCH;
             double aSx = on ? tc->aS2 : tc->aS1;
             if (on != on1) {
                 double ts = p->tau * (VM_SAG_SWITCH - fa0) / (fa1 - fa0);
@@ -534,18 +570,24 @@ static void advance_run(const vm_model *m, const pass_in *p, const type_consts *
         if (bc) {
             double e = p->L - y[k + 3], omr = om[r] > VM_U_OFF ? om[r] : VM_U_OFF;
             /* L - e / sqrt(1 + e^2 eL/(1 - Af)), one division */
-            y[k + 3] = p->L - e * sqrt(omr / (omr + e * e * tc->eL));
+            Leff = p->L - e * sqrt(omr / (omr + e * e * tc->eL));
+            y[k + 3] = Leff;
         }
         /* the argument of the new state's Af (Af itself in af_pass) */
         Su = tc->hs ? S : 1.0;
-        fa = p->fes ? tc->fenv_n : fer;
+        fa = fes ? tc->fenv_n : fer;
         if (fa <= 0.0 || Su <= 0.0 || tc->Yn <= 0.0) {
             A[ku] = 0.0;     /* Af = 0 and all its derivatives vanish */
+            if (bc) ilx[r] = 0.0;
             continue;
         }
         if (bc) {
-            double Leff = y[k + 3], dn;
-            double nfu = vm_type_nf(tp, Leff > VM_LCLAMP_LO ? Leff : VM_LCLAMP_LO, &dn);
+            /* nf at Leff (vm_type_nf's expression); *ilx: 1/Leff where nf
+             * follows Leff (not clamped, not floored; else 0), for rates_run */
+            const double Lx = Leff > VM_LCLAMP_LO ? Leff : VM_LCLAMP_LO, iL = 1.0 / Lx;
+            double nfu = tp[VM_T_NF0] + tp[VM_T_NF1] * (iL - 1.0);
+            ilx[r] = Leff > VM_LCLAMP_LO ? iL : 0.0;
+            if (nfu < VM_NF_MIN) { nfu = VM_NF_MIN; ilx[r] = 0.0; }
             A[ku] = tc->Yn * Su * fa / (tp[VM_T_AF] * nfu);
             A[ku + 1] = nfu;
         } else {
@@ -559,14 +601,16 @@ static void advance_run(const vm_model *m, const pass_in *p, const type_consts *
  * type, SPEC 4), the next cache's dAf/dL, dAf/dt (A[ku + 2], A[ku + 3]) and
  * the type's force coefficients, sums over its units (SPEC 4 "CE force"; see
  * units_pass) ---- */
-static void rates_run(const vm_model *m, const pass_in *p, const type_consts *tc, int j0,
-                      int n, const double *y, double *A, double *dA, double *C, double *dC)
+VM_FORCE_INLINE void rates_run(const vm_model *m, const pass_in *p, const type_consts *tc, int j0,
+                         int n, const double *y, double *A, double *dA, double *C, double *dC,
+                         const double *ilx, const int bc, const int fes, const int nc)
 {
     const int nt = m->nt, i = m->ut[j0], base = 3 + nt + 4 * j0;
     const int off = VM_UNIT_OFF * nt + 4 * j0;
     const double *uthr = m->uthr + j0, *ukk = m->ukk + j0, *up = m->up + j0;
-    const int bc = p->bc, fes = p->fes, nc = p->nc, hs = tc->hs, hy = tc->hy;
+    const int hs = tc->hs, hy = tc->hy;
     const double ub = p->ub, dYn = tc->dY / tc->Yn, dnf_t = tc->dnf_t, iTS = tc->iTS;
+    const double nf1 = tc->tp[VM_T_NF1];
     const double Ueff = p->Ueff, D = p->D, dD = p->dD, dUe = p->dUe;
     const double Tfes = fes ? (tc->tp[VM_T_TF3] + tc->tp[VM_T_TF4] * p->uon_n) / p->Lc : 0.0;
     /* the sums in locals (added to in A, each unit would wait on the store of
@@ -586,11 +630,9 @@ static void rates_run(const vm_model *m, const pass_in *p, const type_consts *tc
         S = y[k + 2];
         thr = uthr[r];
         if (fint - feff >= 0.0) {
-            double fenv;
-            if (fes) fenv = tc->fenv_n;
-            else if (ub >= thr && thr < 1.0) fenv = tc->fmin + ukk[r] * (ub - thr);
-            else fenv = 0.0;
-            Tf = tc->tfr + tc->tf2 * fenv;
+            if (fes) Tf = tc->tfr + tc->tf2 * tc->fenv_n;
+            else if (ub >= thr && thr < 1.0) Tf = tc->tfr + tc->tf2 * (tc->fmin + ukk[r] * (ub - thr));
+            else Tf = tc->tfr;     /* (no envelope) */
         } else if (fes) {
             Tf = Tfes;
         } else {
@@ -600,27 +642,32 @@ static void rates_run(const vm_model *m, const pass_in *p, const type_consts *tc
         /* dAf/dt through S and Y (dAf/dS = dq/S, dAf/dY = dq/Y) and, but for
          * FES (Af from f), f_eff: dq/f_eff df_eff/dt, df_eff/dt = (f_int - f_eff)/Tf */
         dsy = 0.0;
-        if (hs) {
-            int on = fes ? tc->fenv_n > VM_SAG_SWITCH : feff >= VM_SAG_SWITCH;
-            double aSx = on ? tc->aS2 : tc->aS1;
-            dsy = dq / S * (aSx - S) * iTS;
-        }
-        if (hy) dsy += dq * dYn;
         dfe = 0.0;
         if (fes) {
+            if (hs) dsy = dq / S * (tc->fenv_n > VM_SAG_SWITCH ? tc->aS2 - S : tc->aS1 - S) * iTS;
+            if (hy) dsy += dq * dYn;
             dfe = (fint - feff) / Tf;
             daf = dsy;
         } else {
-            daf = dq * (fint - feff) / (feff * Tf) + dsy;
+            /* dq ((f_int - f_eff)/(f_eff Tf) + (aSx - S)/(S TS)) in one division */
+            double num = fint - feff, den = feff * Tf;
+            if (hs) {
+                double aSx = feff >= VM_SAG_SWITCH ? tc->aS2 : tc->aS1;
+                num = num * S + (aSx - S) * iTS * den;
+                den *= S;
+            }
+            daf = dq * num / den;
+            if (hy) daf += dq * dYn;
         }
         if (bc) {
             /* Brown & Cheng: Af through nf at the unit's effective length,
-             * dAf/dnf = (1 - Af) x^nf (ln x - 1), Leff' = (L - Leff)^3/(TL (1 - Af)) */
-            double Le = y[k + 3], e = p->L - Le, dn;
-            vm_type_nf(tc->tp, Le > VM_LCLAMP_LO ? Le : VM_LCLAMP_LO, &dn);
-            if (Le > VM_LCLAMP_LO && dn != 0.0)
-                daf += om * A[ku + 3] * dn * e * e * e
-                       / (tc->tp[VM_T_TL] * (om > VM_U_OFF ? om : VM_U_OFF));
+             * dAf/dnf = (1 - Af) x^nf (ln x - 1), Leff' = (L - Leff)^3/(TL (1 - Af)),
+             * dnf/dLeff = -nf1/Leff^2 where nf follows Leff (ilx: advance_run);
+             * (1 - Af) / max(1 - Af, VM_U_OFF) = 1 but within 1e-300 of Af = 1 */
+            const double iL = ilx[r], e = p->L - y[k + 3];
+            if (iL != 0.0)
+                daf -= A[ku + 3] * (nf1 * iL * iL) * e * e * e * tc->iTL
+                       * (om > VM_U_OFF ? 1.0 : om / VM_U_OFF);
         } else if (fes && p->f_rate != 0.0) {
             /* FES: Af through f / f0.5 (x linear in it): dAf/df = (1 - Af) nf x^nf / f */
             double daf_f = dq * p->f_rate / p->f_new;
@@ -646,7 +693,7 @@ static void rates_run(const vm_model *m, const pass_in *p, const type_consts *tc
             sAt += w * daf + dw * af;
         } else {
             sA += af * pj;
-            sdA += aL * pj;
+            if (!bc) sdA += aL * pj;     /* (Brown & Cheng: aL = 0) */
             sAt += daf * pj;
         }
     }
@@ -656,6 +703,30 @@ static void rates_run(const vm_model *m, const pass_in *p, const type_consts *tc
     C[i] = sC;
     dC[i] = sdC;
     C[nt + i] = sCt;
+}
+
+/* the runs of consecutive units of one fiber type (at most VM_RUN), each
+ * through 1. its filters over the interval and the argument of its new Af,
+ * 2. the new Af, 3. the rates, the next cache and the sums. Inline with the
+ * strategy's flags constant: each strategy gets a copy without the others'
+ * branches */
+VM_FORCE_INLINE void units_runs(const vm_model *m, const pass_in *p, double *y, double *A,
+                          double *dA, double *C, double *dC, const int bc, const int fes,
+                          const int nc)
+{
+    const int nu = m->nu, off = VM_UNIT_OFF * m->nt, *ut = m->ut;
+    int j, j1;
+    for (j = 0; j < nu; j = j1) {
+        type_consts tr;
+        double ilx[VM_RUN];     /* Brown & Cheng: 1/Leff (advance_run -> rates_run) */
+        const int t = ut[j], jmax = nu - j < VM_RUN ? nu : j + VM_RUN;
+        j1 = j + 1;
+        while (j1 < jmax && ut[j1] == t) j1++;
+        type_setup(m, t, p, A, &tr);
+        advance_run(m, p, &tr, j, j1 - j, y, A, ilx, bc, fes);
+        af_pass(A + off + 4 * j, j1 - j);
+        rates_run(m, p, &tr, j, j1 - j, y, A, dA, C, dC, ilx, bc, fes, nc);
+    }
 }
 
 /* ---- the unit side of one step (one pass over the units: stages 1, 2,
@@ -674,15 +745,14 @@ static void rates_run(const vm_model *m, const pass_in *p, const type_consts *tc
  *    and each unit's Af, 1 - Af, dAf/dL, dAf/dt as the next cache. */
 static void units_pass(const vm_model *m, double tau1, double tau2, double L, double V,
                        double ua, double uk, double ub, double f_adv, double f_new,
-                       double f_rate, double f_start, double *y, double *A, double *dA, double *C, double *dC,
-                       int use_cache, double Lref, double tx)
+                       double f_rate, double f_start, double *y, double *A, double *dA,
+                       double *C, double *dC, int use_cache, double Lref, double tx)
 {
-    const int strat = m->strat, nt = m->nt, nu = m->nu, off = VM_UNIT_OFF * nt;
+    const int strat = m->strat, nt = m->nt, nu = m->nu;
     const int nc = strat == VM_S_NC;
     const double tau = tau1 + tau2;
-    const int *ut = m->ut;
     double dLc, Lc;
-    int i, j, j1;
+    int i;
     pass_in p;
 
     Lc = vm_clampL(L, &dLc);
@@ -727,17 +797,88 @@ static void units_pass(const vm_model *m, double tau1, double tau2, double L, do
         TU = ub >= Ueff ? VM_TU_RISE : VM_TU_FALL;
         p.dUe = (ub - Ueff) / TU;
     }
-    /* ---- runs of consecutive units of one fiber type, each through
-     * 1. its filters over the interval and the argument of its new Af,
-     * 2. the new Af, 3. the rates, the next cache and the sums ---- */
-    for (j = 0; j < nu; j = j1) {
-        type_consts tr;
-        j1 = j + 1;
-        while (j1 < nu && j1 - j < VM_RUN && ut[j1] == ut[j]) j1++;
-        type_setup(m, ut[j], &p, A, &tr);
-        advance_run(m, &p, &tr, j, j1 - j, y, A);
-        af_pass(A + off + 4 * j, j1 - j);
-        rates_run(m, &p, &tr, j, j1 - j, y, A, dA, C, dC);
+    switch (strat) {
+    case VM_S_BC: units_runs(m, &p, y, A, dA, C, dC, 1, 0, 0); break;
+    case VM_S_FES: units_runs(m, &p, y, A, dA, C, dC, 0, 1, 0); break;
+    case VM_S_NC: units_runs(m, &p, y, A, dA, C, dC, 0, 0, 1); break;
+    default: units_runs(m, &p, y, A, dA, C, dC, 0, 0, 0); break;
+    }
+}
+
+/* ---- the curves of the (L, V) solve, evaluated at every Newton iteration:
+ * the expressions of vm_tendon, vm_pe1 and vm_fv (vm_internal.h; the
+ * reference right-hand side keeps those) with the muscle's quotients taken
+ * once (vm_lv_quot), the kernel's exp, one division per curve ---- */
+
+/* log(1 + e^x) and 1 / (1 + e^-x) from one exponential (vm_softplus_sigmoid);
+ * log1p(e) by its series of degree 6 for e < VM_LOG1P_SERIES */
+VM_INLINE void lv_softplus_sigmoid(double x, double *sp, double *sg)
+{
+    double e, l, ie;
+    if (x < -VM_EXP_MAX) { *sp = 0.0; *sg = 0.0; return; }
+    e = vm_exp(-fabs(x));
+    if (e < VM_LOG1P_SERIES) {
+        /* e - e^2/2 + e^3/3 - e^4/4 + e^5/5 - e^6/6 */
+        double e2 = e * e;
+        l = e - e2 * ((0.5 - e * (1.0 / 3.0)) + e2 * (0.25 - e * 0.2 + e2 * (1.0 / 6.0)));
+    } else {
+        l = log1p(e);
+    }
+    ie = 1.0 / (1.0 + e);
+    if (x >= 0.0) { *sp = x + l; *sg = ie; }
+    else { *sp = l; *sg = e * ie; }
+}
+
+/* Tendon (SE, as vm_tendon): Fse = cT kT ln(exp((Lse - LrT)/kT) + 1),
+ * Lse = (Lmt - L0 L)/L0T; *d = dFse/dL */
+VM_INLINE double lv_tendon(const vm_model *m, double lmt, double L, double *d)
+{
+    const double *G = m->G;
+    double x = ((lmt - G[VM_G_L0] * L) * m->q.iL0T - G[VM_G_LRT]) * m->q.ikT, sp, sg;
+    lv_softplus_sigmoid(x, &sp, &sg);
+    *d = m->q.dT * sg;
+    return m->q.cTkT * sp;
+}
+
+/* PE1 (as vm_pe1): Fpe1 = c1 k1 ln(exp((L/Lmax - Lr1)/k1) + 1) + eta V;
+ * *d = dFpe1/dL */
+VM_INLINE double lv_pe1(const vm_model *m, double L, double V, double *d)
+{
+    const double *G = m->G;
+    double x = (L * m->q.iLmax - G[VM_G_LR1]) * m->q.ik1, sp, sg;
+    lv_softplus_sigmoid(x, &sp, &sg);
+    *d = m->q.c1L * sg;
+    return m->q.c1k1 * sp + G[VM_G_ETA] * V;
+}
+
+/* FV (as vm_fv): (Vmax - V)/(Vmax + (cV0 + cV1 L) V) for V <= 0,
+ * (bV - (aV0 + aV1 L + aV2 L^2) V)/(bV + V) for V > 0; derivatives in L, V */
+VM_INLINE double lv_fv(const double *tp, double Lc, double dLc, double V, double *dL,
+                       double *dV)
+{
+    double vmax = tp[VM_T_VMAX];
+    if (V <= 0.0) {
+        double c = tp[VM_T_CV0] + tp[VM_T_CV1] * Lc;
+        double den = vmax + c * V;
+        double lim = -VM_FV_DEN_MIN * fabs(vmax), id, f;
+        if (den > lim) {
+            id = 1.0 / lim;
+            *dL = 0.0;
+            *dV = -id;
+            return (vmax - V) * id;
+        }
+        id = 1.0 / den;
+        f = (vmax - V) * id;
+        *dL = -f * tp[VM_T_CV1] * V * id * dLc;
+        *dV = -(1.0 + f * c) * id;
+        return f;
+    } else {
+        double bv = tp[VM_T_BV];
+        double a = tp[VM_T_AV0] + tp[VM_T_AV1] * Lc + tp[VM_T_AV2] * Lc * Lc;
+        double id = 1.0 / (bv + V), f = (bv - a * V) * id;
+        *dL = -(tp[VM_T_AV1] + 2.0 * tp[VM_T_AV2] * Lc) * V * id * dLc;
+        *dV = -(a + f) * id;
+        return f;
     }
 }
 
@@ -749,7 +890,7 @@ VM_INLINE double lv_force(const vm_model *m, double L, double V, double Lref, do
 {
     const double *G = m->G;
     const int nt = m->nt, ofl = VM_UNIT_OFF * nt + 4 * m->nu;
-    double dLc, Lc = vm_clampL(L, &dLc), dfp1, fp1 = vm_pe1(G, L, V, &dfp1);
+    double dLc, Lc = vm_clampL(L, &dLc), dfp1, fp1 = lv_pe1(m, L, V, &dfp1);
     double dfp2, fp2 = vm_pe2(G, L, &dfp2), dl = L - Lref, f, gL_, gV_;
     int i;
     if (!fes) {
@@ -759,7 +900,7 @@ VM_INLINE double lv_force(const vm_model *m, double L, double V, double Lref, do
             if (a == 0.0 && dA[i] == 0.0) continue;
             dfl = A[ofl + 2 * i + 1];
             fl = A[ofl + 2 * i] + dfl * dl;
-            fv = vm_fv(m->TP + i * VM_NTP, Lc, dLc, V, &fvL, &fvV);
+            fv = lv_fv(m->TP + i * VM_NTP, Lc, dLc, V, &fvL, &fvV);
             g = fl * fv;
             /* a < 0 (the linear extrapolation of an Af near 0) times a
              * compressive fp2 + g < 0 would pull: none. (At short lengths fp2
@@ -780,7 +921,7 @@ VM_INLINE double lv_force(const vm_model *m, double L, double V, double Lref, do
             if (a == 0.0 && dA[i] == 0.0) continue;
             dfl = A[ofl + 2 * i + 1];
             fl = A[ofl + 2 * i] + dfl * dl;
-            fv = vm_fv(m->TP + i * VM_NTP, Lc, dLc, V, &fvL, &fvV);
+            fv = lv_fv(m->TP + i * VM_NTP, Lc, dLc, V, &fvL, &fvV);
             g = fl * fv;
             f += a * g;
             gL_ += dA[i] * g + a * (dfl * fv + fl * fvL);
@@ -813,7 +954,7 @@ static void lv_stage(const vm_model *m, double h, double gam, double L0s, double
     double L = Lg, V = Vg, dfse = 0.0;
     int it;
     for (it = 0; it < VM_NEWTON_MAXIT; it++) {
-        double fL, fV, fse = vm_tendon(m->G, t_lmt, L, &dfse);
+        double fL, fV, fse = lv_tendon(m, t_lmt, L, &dfse);
         double fce = lv_force(m, L, V, Lref, tau, A, dA, C, dC, fes, &fL, &fV);
         double fv_ = KM * (fse - fce);
         double r1 = L - L0s - kL - hg * V;
@@ -821,9 +962,9 @@ static void lv_stage(const vm_model *m, double h, double gam, double L0s, double
         double j11 = 1.0, j12 = -hg;
         double j21 = -hg * KM * (dfse - fL);
         double j22 = 1.0 + hg * KM * fV;
-        double det = j11 * j22 - j12 * j21;
-        double dL = (r1 * j22 - j12 * r2) / det;
-        double dV = (j11 * r2 - j21 * r1) / det;
+        double idet = 1.0 / (j11 * j22 - j12 * j21);
+        double dL = (r1 * j22 - j12 * r2) * idet;
+        double dV = (j11 * r2 - j21 * r1) * idet;
         if (!(fabs(dL) <= 1e300 && fabs(dV) <= 1e300)) break;  /* an overflowed (NaN,
                                  inf) update is never taken: the results stay finite */
         L -= dL;

@@ -10,9 +10,16 @@
 
 #if defined(_MSC_VER)
 #define VM_INLINE static __inline
+#define VM_FORCE_INLINE static __forceinline
+#elif defined(__GNUC__)
+#define VM_INLINE static inline
+#define VM_FORCE_INLINE static inline __attribute__((always_inline))
 #else
 #define VM_INLINE static inline
+#define VM_FORCE_INLINE static inline
 #endif
+/* VM_FORCE_INLINE: a large function inlined where it is called with
+ * constant flags (one copy per strategy without the others' branches) */
 
 /* ---- numbers of SPEC 3, 4 and of the fast scheme ---- */
 #define VM_TU_RISE 0.03      /* s: Natural Continuous Ueff time constant, U >= Ueff (SPEC 3) */
@@ -25,6 +32,8 @@
 #define VM_U_OFF 1e-300      /* 1 - Af floor in the effective-length law */
 #define VM_EXP_MAX 700.0     /* exponent cap (overflow) */
 #define VM_FV_DEN_MIN 1e-3   /* FV's lengthening denominator kept <= -this * |Vmax| */
+#define VM_LOG1P_SERIES 9.765625e-4  /* 2^-10: log1p(e) by its series of degree 6 below this
+                                    (truncation below e^7/7: 1.4e-19 relative) */
 
 /* fast scheme */
 #define VM_NEWTON_TOL_L 1e-7 /* Newton stop |dL| < tol (1 + |L|) */
@@ -72,9 +81,17 @@
 #define VM_MAX_STEPS 100000000   /* internal steps per input interval, at most */
 #define VM_UNIT_OFF 6        /* cache: per-type blocks before the per-unit entries */
 
+/* the muscle's quotients that the fast scheme's (L, V) solve takes at every
+ * Newton iteration (vm_fast.c: lv_tendon, lv_pe1), computed once per model */
+typedef struct {
+    double iL0T, ikT, cTkT, dT;     /* tendon: 1/L0T, 1/kT, cT kT, -cT L0/L0T */
+    double iLmax, ik1, c1k1, c1L;   /* PE1: 1/Lmax, 1/k1, c1 k1, c1/Lmax */
+} vm_lv_quot;
+
 struct vm_model {
     int nt, nu, strat;
     double G[VM_NG];
+    vm_lv_quot q;
     double *TP;      /* nt * VM_NTP */
     int *ut;         /* nu */
     double *up;      /* nu */
