@@ -482,12 +482,28 @@ def _fes_frequency_switched_on():
                            (0.21289600591690422, 0.29999999999999993, 47.842699842363544)])
 
 
+def _passive_bounce():
+    """Brown & Cheng, 71 units at rest, a 0.1 g fascicle of 44 cm on a tendon
+    of 1 % of L0, stretched at 2.9 L0/s: the fascicle bounces on the tendon.
+    Here the reference mode was the one off: at rtol 1e-9 it was 2.1e-3 F0
+    from the fast mode, which agrees with a reference at rtol 1e-11 to 1.2e-4
+    (BDF's error norm is a mean over all 289 states, so the fascicle's share
+    of it shrinks as the model grows); the reference now runs at 1e-10."""
+    return Case(db=shipped.HUMAN, types={"F": (0.6428571428571429, 26), "SS": (0.35714285714285715, 45)},
+                mass=0.1, L0=44.00079981709343, tendon_ratio=0.01, lmax=1.5363823919990567,
+                Ur=0.4518783344029312, dt=0.001, duration=0.4687988350604667,
+                length={"kind": "ramp", "start": 46.3488875063056, "end": 68.02308776461133,
+                        "speed": 125.63996504276724, "t_on": 0.1919914265283534},
+                activation=[5e-324], frequency=[])
+
+
 @pytest.mark.parametrize("make, strategy, impact", [
     (_long_flight_bc, "natural-discrete-bc", True),
     (_activation_step_in_flight, "natural-discrete-bc", True),
     (_fes_frequency_step_in_flight, "intramuscular-fes", True),
     (_fes_activation_and_frequency_drop, "intramuscular-fes", False),
-    (_fes_frequency_switched_on, "intramuscular-fes", False)])
+    (_fes_frequency_switched_on, "intramuscular-fes", False),
+    (_passive_bounce, "natural-discrete-bc", True)])
 def test_survey_cases_within_1e3_F0(make, strategy, impact):
     t, fast, ref = run_both(make(), strategy)
     assert slack_impact(ref) == impact

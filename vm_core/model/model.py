@@ -72,7 +72,7 @@ class Model:
     """
 
     def __init__(self, spec: ModelSpec, initial="equilibrium", mode="fast",
-                 hmax=DEFAULT_HMAX, rtol=1e-9, atol=1e-11, method="BDF"):
+                 hmax=DEFAULT_HMAX, rtol=1e-10, atol=1e-11, method="BDF"):
         if initial not in ("equilibrium", "closed-form"):
             raise ModelError("initial must be 'equilibrium' or 'closed-form'")
         self.spec = spec
