@@ -1159,6 +1159,14 @@ static double fast_step(const vm_model *m, double h, double lmt0, double lmt1, d
     return est1;
 }
 
+/* a refinement window (plan[1], plan[12]) for the next VM_REFINE_T s at a step
+ * of at most hmax / factor (an open window keeps the finer of the two) */
+static void open_window(double *plan, double factor)
+{
+    if (plan[1] <= 0.0 || factor > plan[12]) plan[12] = factor;
+    if (plan[1] < VM_REFINE_T) plan[1] = VM_REFINE_T;
+}
+
 /* Number of internal steps for one input interval: hmax, or finer within a
  * refinement window: hmax / VM_REFINE_F for VM_REFINE_T after a jump of the
  * input velocity or of the activation's slope (a step of U: the units'
@@ -1171,7 +1179,7 @@ static double fast_step(const vm_model *m, double h, double lmt0, double lmt1, d
 static int plan_interval(const vm_model *m, double dt, double l0, double l1, double u0,
                          double u1, double f0, double f1, double hmax, double *plan)
 {
-    double sl = (l1 - l0) / dt, su = (u1 - u0) / dt, hk = hmax, rl = plan[1], r;
+    double sl = (l1 - l0) / dt, su = (u1 - u0) / dt, hk = hmax, rl, r;
     int ns;
     /* a refinement window after a jump of the input velocity, a change of the
      * activation's slope, or (FES) a frequency switched on or off: Af jumps
@@ -1179,10 +1187,9 @@ static int plan_interval(const vm_model *m, double dt, double l0, double l1, dou
      * step of f) */
     if (fabs(sl - plan[0]) / m->G[VM_G_L0] > VM_KINK_TOL
         || fabs(su - plan[11]) * dt > VM_UKINK_TOL
-        || (m->strat == VM_S_FES && (f0 > 0.0) != (f1 > 0.0))) {
-        rl = VM_REFINE_T;
-        if (plan[12] < VM_REFINE_F) plan[12] = VM_REFINE_F;
-    }
+        || (m->strat == VM_S_FES && (f0 > 0.0) != (f1 > 0.0)))
+        open_window(plan, VM_REFINE_F);
+    rl = plan[1];
     if (rl > 0.0) {
         hk = hmax / (plan[12] > 1.0 ? plan[12] : 1.0);
         rl -= dt;
@@ -1228,14 +1235,6 @@ static int plan_interval(const vm_model *m, double dt, double l0, double l1, dou
     plan[1] = rl;
     plan[11] = su;
     return ns;
-}
-
-/* a refinement window (plan[1], plan[12]) for the next VM_REFINE_T s at a step
- * of at most hmax / factor (an open window keeps the finer of the two) */
-static void open_window(double *plan, double factor)
-{
-    if (plan[1] <= 0.0 || factor > plan[12]) plan[12] = factor;
-    if (plan[1] < VM_REFINE_T) plan[1] = VM_REFINE_T;
 }
 
 double vm_fast_advance(const vm_model *m, double dt, double lmt0, double lmt1,
