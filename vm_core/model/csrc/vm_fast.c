@@ -299,7 +299,7 @@ static void yield_along(const vm_model *m, double hh, double vb, double *Yw)
  * in series wait on each other) */
 VM_FORCE_INLINE void af_pass(double *U, int nu)
 {
-    int j;
+    ptrdiff_t j;
     for (j = 0; j < nu; j++)       /* ln x (kept in U[4j + 3]) */
         if (U[4 * j] > 0.0) U[4 * j + 3] = log(U[4 * j]);
     for (j = 0; j < nu; j++)       /* q = x^nf = exp(nf ln x) (U[4j + 2]) */
@@ -418,7 +418,11 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
                            int j0, int n, double *y, double *A, double *ilx, const int bc,
                            const int fes)
 {
-    const int nt = m->nt, base = 3 + nt + 4 * j0, off = VM_UNIT_OFF * nt + 4 * j0;
+    const int nt = m->nt;
+    /* the run's unit states and cache entries (pointers, and ptrdiff_t
+     * indices: int offsets were sign-extended at every access) */
+    double *const yu = y + (3 + nt + 4 * (ptrdiff_t)j0);
+    double *const Au = A + (VM_UNIT_OFF * nt + 4 * (ptrdiff_t)j0);
     const double *uthr = m->uthr + j0, *ukk = m->ukk + j0, *tp = tc->tp;
     const double ua = p->ua, uk = p->uk, ub = p->ub, tau1 = p->tau1, tau2 = p->tau2;
     const int two = tau1 > 0.0;
@@ -436,12 +440,13 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
     const double rel = near ? (tau2 - tau1) / tau1 : 0.0;
     double fi[VM_RUN], fe[VM_RUN], om[VM_RUN], afs[VM_RUN], T[VM_RUN];
     double x1[VM_RUN], x2[VM_RUN], a1[VM_RUN], a2[VM_RUN];
-    int cls[VM_RUN], r;
+    int cls[VM_RUN];
+    ptrdiff_t r;
     /* a. the class of each unit; for the common one its time constants, the
      * branch it starts on and the decay exponents tau/T */
     for (r = 0; r < n; r++) {
-        const int k = base + 4 * r, ku = off + 4 * r;
-        const double fint = y[k], feff = y[k + 1], thr = uthr[r];
+        const double *yk = yu + 4 * r, *Ak = Au + 4 * r;
+        const double fint = yk[0], feff = yk[1], thr = uthr[r];
         double af, Tt;
         fi[r] = fint;
         fe[r] = feff;
@@ -461,12 +466,12 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
         }
         if (p->use_cache) {
             /* Af from the cache: linear in time and in L */
-            double rate = A[ku + 3] * p->tx;
-            af = A[ku] + rate;
-            om[r] = A[ku + 1] - rate;
-            if (!bc) af += A[ku + 2] * p->dl;
+            double rate = Ak[3] * p->tx;
+            af = Ak[0] + rate;
+            om[r] = Ak[1] - rate;
+            if (!bc) af += Ak[2] * p->dl;
         } else {
-            af = unit_af(bc, feff, tc->hs ? y[k + 2] : 1.0, tc->Ya, bc ? y[k + 3] : 1.0, tp,
+            af = unit_af(bc, feff, tc->hs ? yk[2] : 1.0, tc->Ya, bc ? yk[3] : 1.0, tp,
                          tc->nf_t, tc->inv_t, &om[r]);
         }
         afs[r] = af;
@@ -529,7 +534,7 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
     }
     /* d. the others, from the state at the start */
     for (r = 0; r < n; r++) {
-        const int k = base + 4 * r;
+        const double *yk = yu + 4 * r;
         const double thr = uthr[r];
         double trs;
         if (cls[r] != VM_U_OTHER) continue;
@@ -537,16 +542,16 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
          * fall one from Af; FES: advance_unit's own) */
         trs = fes ? 0.0 : (uk >= thr && thr < 1.0)
               ? tc->tfr + tc->tf2 * (tc->fmin + ukk[r] * (uk - thr)) : tc->tfr;
-        advance_unit(m, p, tc, j0 + r, &fi[r], &fe[r], tc->hs ? y[k + 2] : 1.0,
-                     bc ? y[k + 3] : 1.0, trs, fes ? 0.0 : tc->tf3 + tc->tf4 * afs[r], &om[r]);
+        advance_unit(m, p, tc, j0 + (int)r, &fi[r], &fe[r], tc->hs ? yk[2] : 1.0,
+                     bc ? yk[3] : 1.0, trs, fes ? 0.0 : tc->tf3 + tc->tf4 * afs[r], &om[r]);
     }
     /* e. sag, effective length, the argument of the new Af */
     for (r = 0; r < n; r++) {
-        const int k = base + 4 * r, ku = off + 4 * r;
-        const double feff = y[k + 1], fer = fe[r];
-        double S = y[k + 2], Leff = 1.0, Su, fa;
-        y[k] = fi[r];
-        y[k + 1] = fer;
+        double *yk = yu + 4 * r, *Ak = Au + 4 * r;
+        const double feff = yk[1], fer = fe[r];
+        double S = yk[2], Leff = 1.0, Su, fa;
+        yk[0] = fi[r];
+        yk[1] = fer;
         /* sag (SPEC 4): the target switches where f_eff (FES: f / f0.5)
          * crosses 0.1, located within the interval (f_eff, f linear in it) */
         if (tc->hs) {
@@ -563,21 +568,21 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
             } else {
                 S = aSx + (S - aSx) * tc->eS;
             }
-            y[k + 2] = S;
+            yk[2] = S;
         }
         /* effective length (Brown & Cheng): Leff' = (L - Leff)^3/(TL (1 - Af)),
          * exact for frozen L and Af */
         if (bc) {
-            double e = p->L - y[k + 3], omr = om[r] > VM_U_OFF ? om[r] : VM_U_OFF;
+            double e = p->L - yk[3], omr = om[r] > VM_U_OFF ? om[r] : VM_U_OFF;
             /* L - e / sqrt(1 + e^2 eL/(1 - Af)), one division */
             Leff = p->L - e * sqrt(omr / (omr + e * e * tc->eL));
-            y[k + 3] = Leff;
+            yk[3] = Leff;
         }
         /* the argument of the new state's Af (Af itself in af_pass) */
         Su = tc->hs ? S : 1.0;
         fa = fes ? tc->fenv_n : fer;
         if (fa <= 0.0 || Su <= 0.0 || tc->Yn <= 0.0) {
-            A[ku] = 0.0;     /* Af = 0 and all its derivatives vanish */
+            Ak[0] = 0.0;     /* Af = 0 and all its derivatives vanish */
             if (bc) ilx[r] = 0.0;
             continue;
         }
@@ -588,11 +593,11 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
             double nfu = tp[VM_T_NF0] + tp[VM_T_NF1] * (iL - 1.0);
             ilx[r] = Leff > VM_LCLAMP_LO ? iL : 0.0;
             if (nfu < VM_NF_MIN) { nfu = VM_NF_MIN; ilx[r] = 0.0; }
-            A[ku] = tc->Yn * Su * fa / (tp[VM_T_AF] * nfu);
-            A[ku + 1] = nfu;
+            Ak[0] = tc->Yn * Su * fa / (tp[VM_T_AF] * nfu);
+            Ak[1] = nfu;
         } else {
-            A[ku] = tc->Yn * Su * fa * tc->inv_t;
-            A[ku + 1] = tc->nf_t;
+            Ak[0] = tc->Yn * Su * fa * tc->inv_t;
+            Ak[1] = tc->nf_t;
         }
     }
 }
@@ -605,8 +610,9 @@ VM_FORCE_INLINE void rates_run(const vm_model *m, const pass_in *p, const type_c
                          int n, const double *y, double *A, double *dA, double *C, double *dC,
                          const double *ilx, const int bc, const int fes, const int nc)
 {
-    const int nt = m->nt, i = m->ut[j0], base = 3 + nt + 4 * j0;
-    const int off = VM_UNIT_OFF * nt + 4 * j0;
+    const int nt = m->nt, i = m->ut[j0];
+    const double *const yu = y + (3 + nt + 4 * (ptrdiff_t)j0);
+    double *const Au = A + (VM_UNIT_OFF * nt + 4 * (ptrdiff_t)j0);
     const double *uthr = m->uthr + j0, *ukk = m->ukk + j0, *up = m->up + j0;
     const int hs = tc->hs, hy = tc->hy;
     const double ub = p->ub, dYn = tc->dY / tc->Yn, dnf_t = tc->dnf_t, iTS = tc->iTS;
@@ -616,18 +622,19 @@ VM_FORCE_INLINE void rates_run(const vm_model *m, const pass_in *p, const type_c
     /* the sums in locals (added to in A, each unit would wait on the store of
      * the one before) */
     double sA = A[i], sdA = dA[i], sAt = A[nt + i], sC = C[i], sdC = dC[i], sCt = C[nt + i];
-    int r;
+    ptrdiff_t r;
     for (r = 0; r < n; r++) {
-        const int k = base + 4 * r, ku = off + 4 * r;
-        double qn = A[ku + 2], af, om, dq, aL, fint, feff, S, thr, Tf, dfe, dsy, daf, pj;
+        const double *yk = yu + 4 * r;
+        double *Ak = Au + 4 * r;
+        double qn = Ak[2], af, om, dq, aL, fint, feff, S, thr, Tf, dfe, dsy, daf, pj;
         if (qn == 0.0) continue;    /* no Af */
-        af = A[ku];
-        om = A[ku + 1];
+        af = Ak[0];
+        om = Ak[1];
         dq = om * qn;
-        aL = bc ? 0.0 : om * A[ku + 3] * dnf_t;
-        fint = y[k];
-        feff = y[k + 1];
-        S = y[k + 2];
+        aL = bc ? 0.0 : om * Ak[3] * dnf_t;
+        fint = yk[0];
+        feff = yk[1];
+        S = yk[2];
         thr = uthr[r];
         if (fint - feff >= 0.0) {
             if (fes) Tf = tc->tfr + tc->tf2 * tc->fenv_n;
@@ -664,9 +671,9 @@ VM_FORCE_INLINE void rates_run(const vm_model *m, const pass_in *p, const type_c
              * dAf/dnf = (1 - Af) x^nf (ln x - 1), Leff' = (L - Leff)^3/(TL (1 - Af)),
              * dnf/dLeff = -nf1/Leff^2 where nf follows Leff (ilx: advance_run);
              * (1 - Af) / max(1 - Af, VM_U_OFF) = 1 but within 1e-300 of Af = 1 */
-            const double iL = ilx[r], e = p->L - y[k + 3];
+            const double iL = ilx[r], e = p->L - yk[3];
             if (iL != 0.0)
-                daf -= A[ku + 3] * (nf1 * iL * iL) * e * e * e * tc->iTL
+                daf -= Ak[3] * (nf1 * iL * iL) * e * e * e * tc->iTL
                        * (om > VM_U_OFF ? 1.0 : om / VM_U_OFF);
         } else if (fes && p->f_rate != 0.0) {
             /* FES: Af through f / f0.5 (x linear in it): dAf/df = (1 - Af) nf x^nf / f */
@@ -674,8 +681,8 @@ VM_FORCE_INLINE void rates_run(const vm_model *m, const pass_in *p, const type_c
             daf += daf_f;
             dsy += daf_f;
         }
-        A[ku + 2] = aL;
-        A[ku + 3] = daf;
+        Ak[2] = aL;
+        Ak[3] = daf;
         if (nc && Ueff < thr) continue;
         pj = up[r];
         if (fes) {
