@@ -363,7 +363,6 @@ static void type_setup(const vm_model *m, int i, const pass_in *p, const double 
     }
 }
 
-#define VM_RUN 32     /* units advanced together (consecutive, of one fiber type) */
 enum { VM_U_REST, VM_U_PLAIN, VM_U_OTHER };
 
 /* One unit's (f_int, f_eff) over the interval in the general case: a FES
@@ -721,15 +720,13 @@ VM_FORCE_INLINE void units_runs(const vm_model *m, const pass_in *p, double *y, 
                           double *dA, double *C, double *dC, const int bc, const int fes,
                           const int nc)
 {
-    const int nu = m->nu, off = VM_UNIT_OFF * m->nt, *ut = m->ut;
-    int j, j1;
-    for (j = 0; j < nu; j = j1) {
+    const int off = VM_UNIT_OFF * m->nt, *ut = m->ut, *run = m->run;
+    int k;
+    for (k = 0; k < m->nrun; k++) {
         type_consts tr;
         double ilx[VM_RUN];     /* Brown & Cheng: 1/Leff (advance_run -> rates_run) */
-        const int t = ut[j], jmax = nu - j < VM_RUN ? nu : j + VM_RUN;
-        j1 = j + 1;
-        while (j1 < jmax && ut[j1] == t) j1++;
-        type_setup(m, t, p, A, &tr);
+        const int j = run[k], j1 = run[k + 1];
+        type_setup(m, ut[j], p, A, &tr);
         advance_run(m, p, &tr, j, j1 - j, y, A, ilx, bc, fes);
         af_pass(A + off + 4 * j, j1 - j);
         rates_run(m, p, &tr, j, j1 - j, y, A, dA, C, dC, ilx, bc, fes, nc);

@@ -80,6 +80,8 @@
                                 two lengths differ by at most this (relative) */
 #define VM_MAX_STEPS 100000000   /* internal steps per input interval, at most */
 #define VM_UNIT_OFF 6        /* cache: per-type blocks before the per-unit entries */
+#define VM_RUN 32            /* the units pass advances at most this many units together
+                                (consecutive, of one fiber type: a run) */
 
 /* the muscle's quotients that the fast scheme's (L, V) solve takes at every
  * Newton iteration (vm_fast.c: lv_tendon, lv_pe1), computed once per model */
@@ -97,6 +99,8 @@ struct vm_model {
     double *up;      /* nu */
     double *uthr;    /* nu */
     double *ukk;     /* nu: the envelope's slope in U, (fmax - fmin)/(1 - thr) (0: thr >= 1) */
+    int nrun;        /* the fast scheme's runs of consecutive units of one fiber type, */
+    int *run;        /* at most VM_RUN each: run k is units run[k] .. run[k + 1] - 1 */
 };
 
 struct vm_sim {

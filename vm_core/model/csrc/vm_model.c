@@ -64,7 +64,8 @@ vm_model *vm_model_new(int nt, int nu, const double *G, const double *TP,
     m->up = (double *)malloc(sizeof(double) * (size_t)(nu > 0 ? nu : 1));
     m->uthr = (double *)malloc(sizeof(double) * (size_t)(nu > 0 ? nu : 1));
     m->ukk = (double *)malloc(sizeof(double) * (size_t)(nu > 0 ? nu : 1));
-    if (!m->TP || !m->ut || !m->up || !m->uthr || !m->ukk) {
+    m->run = (int *)malloc(sizeof(int) * (size_t)(nu + 1));
+    if (!m->TP || !m->ut || !m->up || !m->uthr || !m->ukk || !m->run) {
         vm_model_free(m);
         if (err) *err = VM_ERR_NOMEM;
         return NULL;
@@ -81,6 +82,14 @@ vm_model *vm_model_new(int nt, int nu, const double *G, const double *TP,
             m->ukk[j] = 0.0;
         }
     }
+    /* the runs (units_pass): consecutive units of one type, at most VM_RUN */
+    m->nrun = 0;
+    for (j = 0; j < nu; ) {
+        const int jmax = nu - j < VM_RUN ? nu : j + VM_RUN;
+        m->run[m->nrun++] = j;
+        for (j++; j < jmax && m->ut[j] == m->ut[j - 1]; j++) {}
+    }
+    m->run[m->nrun] = nu;
     return m;
 }
 
@@ -92,6 +101,7 @@ void vm_model_free(vm_model *m)
     free(m->up);
     free(m->uthr);
     free(m->ukk);
+    free(m->run);
     free(m);
 }
 
