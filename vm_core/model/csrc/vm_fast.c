@@ -363,7 +363,9 @@ static void type_setup(const vm_model *m, int i, const pass_in *p, const double 
     }
 }
 
-enum { VM_U_REST, VM_U_PLAIN, VM_U_OTHER };
+/* a unit's class in advance_run: at rest, the general case (advance_unit), or
+ * the common one, recruited throughout the interval (on) or not (off) */
+enum { VM_C_REST, VM_C_OTHER, VM_C_OFF, VM_C_ON };
 
 /* One unit's (f_int, f_eff) over the interval in the general case: a FES
  * unit, a threshold crossing (advance_piece), a branch change within a piece
@@ -447,12 +449,13 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
         const double *yk = yu + 4 * r, *Ak = Au + 4 * r;
         const double fint = yk[0], feff = yk[1], thr = uthr[r];
         double af, Tt;
+        int on;
         fi[r] = fint;
         fe[r] = feff;
         if (fes) {
             om[r] = 1.0;
             afs[r] = 0.0;
-            cls[r] = VM_U_OTHER;
+            cls[r] = VM_C_OTHER;
             continue;
         }
         if ((thr >= 1.0 || umax < thr) && fint == 0.0 && feff == 0.0) {
@@ -460,7 +463,7 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
             fi[r] = 0.0;
             fe[r] = 0.0;
             om[r] = 1.0;
-            cls[r] = VM_U_REST;
+            cls[r] = VM_C_REST;
             continue;
         }
         if (p->use_cache) {
@@ -475,32 +478,46 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
         }
         afs[r] = af;
         if (thr < 1.0 && umin < thr && thr <= umax) {
-            cls[r] = VM_U_OTHER;     /* a threshold crossing */
+            cls[r] = VM_C_OTHER;     /* a threshold crossing */
             continue;
         }
         /* the time constant of the branch it starts on: rise (frozen over the
          * interval, at its middle) or fall */
+        on = uk >= thr && thr < 1.0;
         if (fint - feff >= 0.0)
-            Tt = (uk >= thr && thr < 1.0)
-                 ? tc->tfr + tc->tf2 * (tc->fmin + ukk[r] * (uk - thr)) : tc->tfr;
+            Tt = on ? tc->tfr + tc->tf2 * (tc->fmin + ukk[r] * (uk - thr)) : tc->tfr;
         else
             Tt = tc->tf3 + tc->tf4 * af;
         if (Tt < VM_TF_MIN) Tt = VM_TF_MIN;
         T[r] = Tt;
         x1[r] = tau1 / Tt;
-        x2[r] = same ? x1[r] : (near ? x1[r] + x1[r] * rel : tau2 / Tt);
-        cls[r] = VM_U_PLAIN;
+        if (!near) x2[r] = tau2 / Tt;     /* (else from x1 in b.) */
+        cls[r] = on ? VM_C_ON : VM_C_OFF;
     }
-    /* b. the decays exp(-tau/T) (none for FES: its units all go through d.) */
-    for (r = 0; !fes && r < n; r++) {
-        if (cls[r] != VM_U_PLAIN) continue;
-        a1[r] = two ? vm_exp(-x1[r]) : 1.0;
-        if (same) {
+    /* b. the decays exp(-tau/T) (none for FES: its units all go through d.),
+     * one loop for each case of the two pieces' lengths */
+    if (fes) {
+        /* (none) */
+    } else if (same) {
+        for (r = 0; r < n; r++) {
+            if (cls[r] < VM_C_OFF) continue;
+            a1[r] = vm_exp(-x1[r]);
             a2[r] = a1[r];
-        } else if (near) {
-            double d = x1[r] * rel;
+            x2[r] = x1[r];
+        }
+    } else if (near) {
+        for (r = 0; r < n; r++) {
+            double d;
+            if (cls[r] < VM_C_OFF) continue;
+            a1[r] = vm_exp(-x1[r]);
+            d = x1[r] * rel;
+            x2[r] = x1[r] + d;
             a2[r] = d == 0.0 ? a1[r] : a1[r] * (1.0 - d * (1.0 - 0.5 * d));
-        } else {
+        }
+    } else {
+        for (r = 0; r < n; r++) {
+            if (cls[r] < VM_C_OFF) continue;
+            a1[r] = two ? vm_exp(-x1[r]) : 1.0;
             a2[r] = vm_exp(-x2[r]);
         }
     }
@@ -511,23 +528,23 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
         const double thr = uthr[r], kk = ukk[r];
         double fir = fi[r], fer = fe[r];
         int rise, on;
-        if (cls[r] != VM_U_PLAIN) continue;
+        if (cls[r] < VM_C_OFF) continue;
         rise = fir - fer >= 0.0;
-        on = thr < 1.0 && uk >= thr;
+        on = cls[r] == VM_C_ON;
         if (two) {
             if (on)
                 cascade_a(&fir, &fer, tc->fmin + kk * (ua - thr), kk * p->su1, T[r], tau1,
                           x1[r], a1[r]);
             else
                 cascade_decay(&fir, &fer, x1[r], a1[r]);
-            if ((fir - fer >= 0.0) != rise) { cls[r] = VM_U_OTHER; continue; }
+            if ((fir - fer >= 0.0) != rise) { cls[r] = VM_C_OTHER; continue; }
         }
         if (on)
             cascade_a(&fir, &fer, tc->fmin + kk * (uk - thr), kk * p->su2, T[r], tau2, x2[r],
                       a2[r]);
         else
             cascade_decay(&fir, &fer, x2[r], a2[r]);
-        if ((fir - fer >= 0.0) != rise) { cls[r] = VM_U_OTHER; continue; }
+        if ((fir - fer >= 0.0) != rise) { cls[r] = VM_C_OTHER; continue; }
         fi[r] = fir;
         fe[r] = fer;
     }
@@ -536,7 +553,7 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
         const double *yk = yu + 4 * r;
         const double thr = uthr[r];
         double trs;
-        if (cls[r] != VM_U_OTHER) continue;
+        if (cls[r] != VM_C_OTHER) continue;
         /* the rise time constant frozen over the interval, at its middle (the
          * fall one from Af; FES: advance_unit's own) */
         trs = fes ? 0.0 : (uk >= thr && thr < 1.0)
