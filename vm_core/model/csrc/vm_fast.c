@@ -441,7 +441,7 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
     const double rel = near ? (tau2 - tau1) / tau1 : 0.0;
     double fi[VM_RUN], fe[VM_RUN], om[VM_RUN], afs[VM_RUN], T[VM_RUN];
     double x1[VM_RUN], x2[VM_RUN], a1[VM_RUN], a2[VM_RUN];
-    int cls[VM_RUN];
+    int cls[VM_RUN], nother = 0;     /* (the number of VM_C_OTHER) */
     ptrdiff_t r;
     /* a. the class of each unit; for the common one its time constants, the
      * branch it starts on and the decay exponents tau/T */
@@ -456,6 +456,7 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
             om[r] = 1.0;
             afs[r] = 0.0;
             cls[r] = VM_C_OTHER;
+            nother++;
             continue;
         }
         if ((thr >= 1.0 || umax < thr) && fint == 0.0 && feff == 0.0) {
@@ -479,6 +480,7 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
         afs[r] = af;
         if (thr < 1.0 && umin < thr && thr <= umax) {
             cls[r] = VM_C_OTHER;     /* a threshold crossing */
+            nother++;
             continue;
         }
         /* the time constant of the branch it starts on: rise (frozen over the
@@ -537,19 +539,19 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
                           x1[r], a1[r]);
             else
                 cascade_decay(&fir, &fer, x1[r], a1[r]);
-            if ((fir - fer >= 0.0) != rise) { cls[r] = VM_C_OTHER; continue; }
+            if ((fir - fer >= 0.0) != rise) { cls[r] = VM_C_OTHER; nother++; continue; }
         }
         if (on)
             cascade_a(&fir, &fer, tc->fmin + kk * (uk - thr), kk * p->su2, T[r], tau2, x2[r],
                       a2[r]);
         else
             cascade_decay(&fir, &fer, x2[r], a2[r]);
-        if ((fir - fer >= 0.0) != rise) { cls[r] = VM_C_OTHER; continue; }
+        if ((fir - fer >= 0.0) != rise) { cls[r] = VM_C_OTHER; nother++; continue; }
         fi[r] = fir;
         fe[r] = fer;
     }
     /* d. the others, from the state at the start */
-    for (r = 0; r < n; r++) {
+    for (r = 0; nother > 0 && r < n; r++) {
         const double *yk = yu + 4 * r;
         const double thr = uthr[r];
         double trs;
