@@ -912,17 +912,21 @@ VM_INLINE double lv_force(const vm_model *m, double L, double V, double Lref, do
                           const double *dC, int fes, double *fL, double *fV)
 {
     const double *G = m->G;
-    const int nt = m->nt, ofl = VM_UNIT_OFF * nt + 4 * m->nu;
+    const int nt = m->nt;
+    /* the rates and FL entries of each type (pointers: int offsets were
+     * sign-extended at every access) */
+    const double *const At = A + nt, *const Ct = C + nt;
+    const double *const Fl = A + (VM_UNIT_OFF * (ptrdiff_t)nt + 4 * (ptrdiff_t)m->nu);
     double dLc, Lc = vm_clampL(L, &dLc), dfp1, fp1 = lv_pe1(m, L, V, &dfp1);
     double dfp2, fp2 = vm_pe2(G, L, &dfp2), dl = L - Lref, f, gL_, gV_;
-    int i;
+    ptrdiff_t i;
     if (!fes) {
         f = fp1; gL_ = dfp1; gV_ = G[VM_G_ETA];
         for (i = 0; i < nt; i++) {
-            double a = A[i] + dA[i] * dl + A[nt + i] * tau, dfl, fl, fv, fvL, fvV, g;
+            double a = A[i] + dA[i] * dl + At[i] * tau, dfl, fl, fv, fvL, fvV, g;
             if (a == 0.0 && dA[i] == 0.0) continue;
-            dfl = A[ofl + 2 * i + 1];
-            fl = A[ofl + 2 * i] + dfl * dl;
+            dfl = Fl[2 * i + 1];
+            fl = Fl[2 * i] + dfl * dl;
             fv = lv_fv(m->TP + i * VM_NTP, Lc, dLc, V, &fvL, &fvV);
             g = fl * fv;
             /* a < 0 (the linear extrapolation of an Af near 0) times a
@@ -938,12 +942,12 @@ VM_INLINE double lv_force(const vm_model *m, double L, double V, double Lref, do
         double csum = 0.0, dcsum = 0.0, b;
         f = 0.0; gL_ = 0.0; gV_ = 0.0;
         for (i = 0; i < nt; i++) {
-            double a = A[i] + dA[i] * dl + A[nt + i] * tau, dfl, fl, fv, fvL, fvV, g;
-            csum += C[i] + dC[i] * dl + C[nt + i] * tau;
+            double a = A[i] + dA[i] * dl + At[i] * tau, dfl, fl, fv, fvL, fvV, g;
+            csum += C[i] + dC[i] * dl + Ct[i] * tau;
             dcsum += dC[i];
             if (a == 0.0 && dA[i] == 0.0) continue;
-            dfl = A[ofl + 2 * i + 1];
-            fl = A[ofl + 2 * i] + dfl * dl;
+            dfl = Fl[2 * i + 1];
+            fl = Fl[2 * i] + dfl * dl;
             fv = lv_fv(m->TP + i * VM_NTP, Lc, dLc, V, &fvL, &fvV);
             g = fl * fv;
             f += a * g;
