@@ -409,6 +409,72 @@ static void advance_unit(const vm_model *m, const pass_in *p, const type_consts 
     }
 }
 
+/* ---- stage 3e: sag, effective length and the argument of each unit's new
+ * Af (advance_run's last step over the n units of a run at yu, Au, their
+ * (f_int, f_eff) and 1 - Af from a. to d.; hs: the type has sag) ---- */
+VM_FORCE_INLINE void run_finish(const pass_in *p, const type_consts *tc, int n, double *yu,
+                                double *Au, const double *fi, const double *fe,
+                                const double *om, double *ilx, const int bc, const int fes,
+                                const int hs)
+{
+    const double *tp = tc->tp;
+    ptrdiff_t r;
+    for (r = 0; r < n; r++) {
+        double *yk = yu + 4 * r, *Ak = Au + 4 * r;
+        const double feff = yk[1], fer = fe[r];
+        double S = yk[2], Leff = 1.0, Su, fa;
+        yk[0] = fi[r];
+        yk[1] = fer;
+        /* sag (SPEC 4): the target switches where f_eff (FES: f / f0.5)
+         * crosses 0.1, located within the interval (f_eff, f linear in it) */
+        if (hs) {
+            const double fa0 = fes ? tc->fenv_s : feff, fa1 = fes ? tc->fenv_n : fer;
+            /* (FES switches above 0.1, the natural strategies at 0.1: as vm_rhs) */
+            int on = fes ? fa0 > VM_SAG_SWITCH : fa0 >= VM_SAG_SWITCH;
+            int on1 = fes ? fa1 > VM_SAG_SWITCH : fa1 >= VM_SAG_SWITCH;
+            double aSx = on ? tc->aS2 : tc->aS1;
+            if (on != on1) {
+                double ts = p->tau * (VM_SAG_SWITCH - fa0) / (fa1 - fa0);
+                S = aSx + (S - aSx) * vm_exp(-ts * tc->iTS);
+                aSx = on ? tc->aS1 : tc->aS2;
+                S = aSx + (S - aSx) * vm_exp(-(p->tau - ts) * tc->iTS);
+            } else {
+                S = aSx + (S - aSx) * tc->eS;
+            }
+            yk[2] = S;
+        }
+        /* effective length (Brown & Cheng): Leff' = (L - Leff)^3/(TL (1 - Af)),
+         * exact for frozen L and Af */
+        if (bc) {
+            double e = p->L - yk[3], omr = om[r] > VM_U_OFF ? om[r] : VM_U_OFF;
+            /* L - e / sqrt(1 + e^2 eL/(1 - Af)), one division */
+            Leff = p->L - e * sqrt(omr / (omr + e * e * tc->eL));
+            yk[3] = Leff;
+        }
+        /* the argument of the new state's Af (Af itself in af_pass) */
+        Su = hs ? S : 1.0;
+        fa = fes ? tc->fenv_n : fer;
+        if (fa <= 0.0 || Su <= 0.0 || tc->Yn <= 0.0) {
+            Ak[0] = 0.0;     /* Af = 0 and all its derivatives vanish */
+            if (bc) ilx[r] = 0.0;
+            continue;
+        }
+        if (bc) {
+            /* nf at Leff (vm_type_nf's expression); *ilx: 1/Leff where nf
+             * follows Leff (not clamped, not floored; else 0), for rates_run */
+            const double Lx = Leff > VM_LCLAMP_LO ? Leff : VM_LCLAMP_LO, iL = 1.0 / Lx;
+            double nfu = tp[VM_T_NF0] + tp[VM_T_NF1] * (iL - 1.0);
+            ilx[r] = Leff > VM_LCLAMP_LO ? iL : 0.0;
+            if (nfu < VM_NF_MIN) { nfu = VM_NF_MIN; ilx[r] = 0.0; }
+            Ak[0] = tc->Yn * Su * fa / (tp[VM_T_AF] * nfu);
+            Ak[1] = nfu;
+        } else {
+            Ak[0] = tc->Yn * Su * fa * tc->inv_t;
+            Ak[1] = tc->nf_t;
+        }
+    }
+}
+
 /* ---- stage 3: the n units j0.. (one fiber type) over the interval (SPEC 4
  * "rise and fall", sag, effective length) and the argument of each one's new
  * Af. In steps over all n units, so that the units' divisions and
@@ -563,61 +629,10 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
         advance_unit(m, p, tc, j0 + (int)r, &fi[r], &fe[r], tc->hs ? yk[2] : 1.0,
                      bc ? yk[3] : 1.0, trs, fes ? 0.0 : tc->tf3 + tc->tf4 * afs[r], &om[r]);
     }
-    /* e. sag, effective length, the argument of the new Af */
-    for (r = 0; r < n; r++) {
-        double *yk = yu + 4 * r, *Ak = Au + 4 * r;
-        const double feff = yk[1], fer = fe[r];
-        double S = yk[2], Leff = 1.0, Su, fa;
-        yk[0] = fi[r];
-        yk[1] = fer;
-        /* sag (SPEC 4): the target switches where f_eff (FES: f / f0.5)
-         * crosses 0.1, located within the interval (f_eff, f linear in it) */
-        if (tc->hs) {
-            const double fa0 = fes ? tc->fenv_s : feff, fa1 = fes ? tc->fenv_n : fer;
-            /* (FES switches above 0.1, the natural strategies at 0.1: as vm_rhs) */
-            int on = fes ? fa0 > VM_SAG_SWITCH : fa0 >= VM_SAG_SWITCH;
-            int on1 = fes ? fa1 > VM_SAG_SWITCH : fa1 >= VM_SAG_SWITCH;
-            double aSx = on ? tc->aS2 : tc->aS1;
-            if (on != on1) {
-                double ts = p->tau * (VM_SAG_SWITCH - fa0) / (fa1 - fa0);
-                S = aSx + (S - aSx) * vm_exp(-ts * tc->iTS);
-                aSx = on ? tc->aS1 : tc->aS2;
-                S = aSx + (S - aSx) * vm_exp(-(p->tau - ts) * tc->iTS);
-            } else {
-                S = aSx + (S - aSx) * tc->eS;
-            }
-            yk[2] = S;
-        }
-        /* effective length (Brown & Cheng): Leff' = (L - Leff)^3/(TL (1 - Af)),
-         * exact for frozen L and Af */
-        if (bc) {
-            double e = p->L - yk[3], omr = om[r] > VM_U_OFF ? om[r] : VM_U_OFF;
-            /* L - e / sqrt(1 + e^2 eL/(1 - Af)), one division */
-            Leff = p->L - e * sqrt(omr / (omr + e * e * tc->eL));
-            yk[3] = Leff;
-        }
-        /* the argument of the new state's Af (Af itself in af_pass) */
-        Su = tc->hs ? S : 1.0;
-        fa = fes ? tc->fenv_n : fer;
-        if (fa <= 0.0 || Su <= 0.0 || tc->Yn <= 0.0) {
-            Ak[0] = 0.0;     /* Af = 0 and all its derivatives vanish */
-            if (bc) ilx[r] = 0.0;
-            continue;
-        }
-        if (bc) {
-            /* nf at Leff (vm_type_nf's expression); *ilx: 1/Leff where nf
-             * follows Leff (not clamped, not floored; else 0), for rates_run */
-            const double Lx = Leff > VM_LCLAMP_LO ? Leff : VM_LCLAMP_LO, iL = 1.0 / Lx;
-            double nfu = tp[VM_T_NF0] + tp[VM_T_NF1] * (iL - 1.0);
-            ilx[r] = Leff > VM_LCLAMP_LO ? iL : 0.0;
-            if (nfu < VM_NF_MIN) { nfu = VM_NF_MIN; ilx[r] = 0.0; }
-            Ak[0] = tc->Yn * Su * fa / (tp[VM_T_AF] * nfu);
-            Ak[1] = nfu;
-        } else {
-            Ak[0] = tc->Yn * Su * fa * tc->inv_t;
-            Ak[1] = tc->nf_t;
-        }
-    }
+    /* e. sag, effective length, the argument of the new Af (one copy for a
+     * type with sag and one for a type without) */
+    if (tc->hs) run_finish(p, tc, n, yu, Au, fi, fe, om, ilx, bc, fes, 1);
+    else run_finish(p, tc, n, yu, Au, fi, fe, om, ilx, bc, fes, 0);
 }
 
 /* ---- stage 5: at the new state, the rates of the n units j0.. (one fiber
