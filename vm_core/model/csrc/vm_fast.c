@@ -641,13 +641,13 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
  * units_pass) ---- */
 VM_FORCE_INLINE void rates_run(const vm_model *m, const pass_in *p, const type_consts *tc, int j0,
                          int n, const double *y, double *A, double *dA, double *C, double *dC,
-                         const double *ilx, const int bc, const int fes, const int nc)
+                         const double *ilx, const int bc, const int fes, const int nc,
+                         const int hs, const int hy)
 {
     const int nt = m->nt, i = m->ut[j0];
     const double *const yu = y + (3 + nt + 4 * (ptrdiff_t)j0);
     double *const Au = A + (VM_UNIT_OFF * nt + 4 * (ptrdiff_t)j0);
     const double *uthr = m->uthr + j0, *ukk = m->ukk + j0, *up = m->up + j0;
-    const int hs = tc->hs, hy = tc->hy;
     const double ub = p->ub, dYn = tc->dY / tc->Yn, dnf_t = tc->dnf_t, iTS = tc->iTS;
     const double nf1 = tc->tp[VM_T_NF1];
     const double Ueff = p->Ueff, D = p->D, dD = p->dD, dUe = p->dUe;
@@ -763,7 +763,14 @@ VM_FORCE_INLINE void units_runs(const vm_model *m, const pass_in *p, double *y, 
         type_setup(m, ut[j], p, A, &tr);
         advance_run(m, p, &tr, j, j1 - j, y, A, ilx, bc, fes);
         af_pass(A + off + 4 * j, j1 - j);
-        rates_run(m, p, &tr, j, j1 - j, y, A, dA, C, dC, ilx, bc, fes, nc);
+        /* (one copy for each combination of the type's sag and yield) */
+        if (tr.hs) {
+            if (tr.hy) rates_run(m, p, &tr, j, j1 - j, y, A, dA, C, dC, ilx, bc, fes, nc, 1, 1);
+            else rates_run(m, p, &tr, j, j1 - j, y, A, dA, C, dC, ilx, bc, fes, nc, 1, 0);
+        } else {
+            if (tr.hy) rates_run(m, p, &tr, j, j1 - j, y, A, dA, C, dC, ilx, bc, fes, nc, 0, 1);
+            else rates_run(m, p, &tr, j, j1 - j, y, A, dA, C, dC, ilx, bc, fes, nc, 0, 0);
+        }
     }
 }
 
