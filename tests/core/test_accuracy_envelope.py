@@ -497,7 +497,78 @@ def _passive_bounce():
                 activation=[5e-324], frequency=[])
 
 
+def _heavy_coast_between_bounces():
+    """Natural Discrete, 8 F units, a 1.3 kg fascicle of 41 cm on a tendon of
+    1 % of L0, activation held then ramped down: the fascicle coasts for up
+    to 0.1 s on the slack tendon between bounces. The units' force error of
+    each step in the flight (the coefficients taken linear over a step while
+    they rise) travels with the fascicle as a velocity error and lands on the
+    full stiffness at the next bounce: 3.7e-3 F0 there. (The unit-side
+    estimate is now weighted for a flight's length in a free flight.)"""
+    return Case(db=shipped.HUMAN, types={"F": (1.0, 8)}, mass=1328.1738365157034,
+                L0=41.45682952786759, tendon_ratio=0.01, lmax=1.796638964352545,
+                Ur=0.7213674979565232, dt=0.001, duration=0.4262510183955758,
+                length={"kind": "sine", "center": 26.52242892062631, "amplitude": 1.230886370081418,
+                        "hz": 5.554395531246422, "t_on": 0.02716723099352152},
+                activation=[0.5, (0.10257622933374953, 0.08155878298427179, 0.28594280685051215),
+                            (0.02325674928537432, 0.19834052225060372, 9.109028102020445e-183),
+                            (0.031174515954926228, 0.22120524317510773, 0.46867178375646323)],
+                frequency=[])
+
+
+def _recruitment_sweep_within_a_row():
+    """Brown & Cheng, 21 units, a 216 g fascicle on a slack tendon: U steps
+    0 -> 0.79 within one 0.5 ms row, recruiting every unit within it. Taken
+    in four steps (the activation-slope window), the units' filters were left
+    1.7e-3 F0 off at the impact 27 ms later. (Each step now changes U by at
+    most 0.05.)"""
+    return Case(db=shipped.FELINE, types={"SS": (0.047619047619047616, 1), "F": (0.9523809523809523, 20)},
+                mass=215.8806291811759, L0=7.613115270317856, tendon_ratio=0.021675790862574842,
+                lmax=1.1, Ur=0.7207735894220848, dt=0.0005, duration=0.25,
+                length={"kind": "sine", "center": 6.977834007784583, "amplitude": 0.3910565076520609,
+                        "hz": 9.152546117510562, "t_on": 5e-324},
+                activation=[0.0, (0.18766373191039687, 0.0, 0.7853222605868717)], frequency=[])
+
+
+def _fes_frequency_jump_launches_flight():
+    """FES, 5 feline F units, a 0.1 g fascicle on a slack tendon: the frequency
+    jumps 0.28 -> 45 pps within one row and the fascicle shoots off at 11 L0/s
+    into an impact 3 ms later. The unit-side estimate asked for a step 30 times
+    finer within that row, but a window only reaches the next rows: 1.5e-3
+    F0 at the impact. (The rest of the row is now re-planned at the step the
+    estimate asks for.)"""
+    return Case(db=shipped.FELINE, types={"F": (1.0, 5)}, mass=0.1, L0=3.3726707680213717,
+                tendon_ratio=0.017434062766380046, lmax=1.17, Ur=0.6932343684538199, dt=0.001,
+                duration=0.1, length={"kind": "sine", "center": 2.464016747030427,
+                                      "amplitude": 0.16068685136878985, "hz": 8.903015728412,
+                                      "t_on": 6.103515625e-05},
+                activation=[0.06414417468552404],
+                frequency=[0.28, (0.04343566711565115, 0.0, 44.91258680217746)])
+
+
+def _passive_coast_force_floor():
+    """Natural Discrete at rest, a 36 g fascicle of 50 cm stretched by a sine
+    on a tendon of 1.1 % of L0: the fascicle coasts on the slack tendon and its
+    passive force (PE1's pull against the viscous term) reaches its floor 0
+    early in a step. Both stages were past it, their accelerations equal, the
+    velocity estimate 0, and the step missed the force before the kink: a
+    velocity error of 6.6e-6 L0/s, 1.5e-3 F0 at the impact 0.13 s later. (The
+    estimate now also compares the first stage with the step's start.)"""
+    return Case(db=shipped.HUMAN, types={"F": (0.22527799348827968, 1), "S": (0.6320751729355454, 1),
+                                         "SS": (0.14264683357617494, 1)},
+                mass=36.05650237100573, L0=50.0, tendon_ratio=0.011350613148108002,
+                lmax=1.1370242532485102, Ur=0.19076852677963663, dt=0.001,
+                duration=0.4684450733813477,
+                length={"kind": "sine", "center": 48.748058357754715, "amplitude": 6.715480277218245,
+                        "hz": 4.028928079774046, "t_on": 0.16740860014569323},
+                activation=[], frequency=[])
+
+
 @pytest.mark.parametrize("make, strategy, impact", [
+    (_heavy_coast_between_bounces, "natural-discrete", True),
+    (_recruitment_sweep_within_a_row, "natural-discrete-bc", True),
+    (_fes_frequency_jump_launches_flight, "intramuscular-fes", True),
+    (_passive_coast_force_floor, "natural-discrete", True),
     (_long_flight_bc, "natural-discrete-bc", True),
     (_activation_step_in_flight, "natural-discrete-bc", True),
     (_fes_frequency_step_in_flight, "intramuscular-fes", True),

@@ -12,11 +12,16 @@
  * Where the tendon goes slack (a free flight of the fascicle that ends in an
  * impact on the taut tendon) the (L, V) error is held to a tighter tolerance
  * that also counts velocity errors, and an impact refines the steps after
- * it further (a flight regime, VM_SLACK_SG). */
+ * it further (a flight regime, VM_SLACK_SG). The unit side has an estimate
+ * of its own (unit_defect): over its tolerance it refines the next input
+ * intervals and, where it asks for a much finer step, the rest of the
+ * current one. */
 #include <string.h>
 #include "vm_internal.h"
 
 #define VM_GAMMA 0.29289321881345254   /* SDIRK2: 1 - 1/sqrt(2) */
+#define VM_A0_SCALE ((1.0 - VM_GAMMA) / VM_GAMMA)   /* the velocity estimate's first
+                                   stage against the start, scaled to the stages' spacing */
 
 /* ---- exact unit filter pieces (SPEC 4 "rise and fall") ---- */
 
@@ -983,7 +988,8 @@ static void lv_stage(const vm_model *m, double h, double gam, double L0s, double
 typedef struct {
     double len;     /* tendon stiffness (at least kmin) x the embedded L error h |V2 - V1| */
     double vel;     /* the taut tendon's stiffness x VM_LV_HORIZON x the embedded V error
-                       h |a2 - a1|: what a velocity error becomes once a free flight
+                       h |a2 - a1| (or the first stage's against the start's, see
+                       lv_sdirk): what a velocity error becomes once a free flight
                        (tendon slack) ends on the tendon again */
     double sg;      /* the least tendon stiffness seen, as a fraction of cT L0 / L0T */
 } lv_err;
@@ -1008,7 +1014,7 @@ static void lv_sdirk(const vm_model *m, double h, int nlv, double *Lp, double *V
         double lb = lmt0 + (lmt1 - lmt0) * (sub + 1.0) / nlv;
         double ta = (sub + g) * hh - 0.5 * h;
         double tb = (sub + 1.0) * hh - 0.5 * h;
-        double L1, V1, a1, d1, L2, V2, a2, d2, kL, kV, e, f, k;
+        double L1, V1, a1, d1, L2, V2, a2, d2, kL, kV, e, f, f0, k;
         lv_stage(m, hh, g, Ln, Vn, 0.0, 0.0, la, ta, Ln + hg * Vn, Vn + hg * an, Lref,
                  A, dA, C, dC, fes, &L1, &V1, &a1, &d1);
         kL = hh * (1.0 - g) * V1;
@@ -1021,7 +1027,14 @@ static void lv_sdirk(const vm_model *m, double h, int nlv, double *Lp, double *V
         if (fabs(d2) < kleast) kleast = fabs(d2);
         if (kmin > k) k = kmin;
         e = k * hh * fabs(V2 - V1);
-        f = ktaut * VM_LV_HORIZON * hh * fabs(a2 - a1);
+        /* the velocity error: the stages' accelerations against each other, and
+         * the first's against the start's (scaled to the same fraction of the
+         * step): a kink of the force early in the step (the fascicle's force
+         * reaching its floor 0 while it coasts on a slack tendon) leaves both
+         * stages on one side of it, with equal accelerations */
+        f = fabs(a2 - a1);
+        f0 = fabs(a1 - an) * VM_A0_SCALE;
+        f = ktaut * VM_LV_HORIZON * hh * (f0 > f ? f0 : f);
         if (!(e >= 0.0 && f >= 0.0) || !isfinite(L2) || !isfinite(V2))
             el = ev = HUGE_VAL;    /* Newton diverged (a NaN estimate): substeps */
         else {
@@ -1086,12 +1099,12 @@ static double unit_defect(const vm_model *m, double h, double dtm, double dl, co
  * the middle of this one (a fresh state: from its start), (L, V) frozen at
  * the start; then (L, V) over the step with the unit aggregates of the
  * middle. Returns the (L, V) error estimate of the step in one piece; *estu:
- * the unit side's (unit_defect; 0 for a fresh state's first step). P: 3 nt
- * scratch. */
+ * the unit side's (unit_defect; 0 for a fresh state's first step); *slack:
+ * whether the tendon was slack in the step (a free flight). P: 3 nt scratch. */
 static double fast_step(const vm_model *m, double h, double lmt0, double lmt1, double u0,
                         double u1, double f0, double f1, double *y, double *A, double *dA,
                         double *C, double *dC, double *Yw, double *P, double *plan,
-                        double *estu)
+                        double *estu, int *slack)
 {
     const int nt = m->nt, odl = (VM_UNIT_OFF + 3) * nt + 4 * m->nu;
     const int staggered = plan[4] >= 0.5;
@@ -1141,7 +1154,8 @@ static double fast_step(const vm_model *m, double h, double lmt0, double lmt1, d
         }
     }
     /* the flight regime's time left */
-    if (err.sg < VM_SLACK_SG) plan[8] = VM_FLIGHT_HOLD;
+    *slack = err.sg < VM_SLACK_SG;
+    if (*slack) plan[8] = VM_FLIGHT_HOLD;
     else if (plan[8] > 0.0) plan[8] = plan[8] > h ? plan[8] - h : 0.0;
     if (!(isfinite(Ln) && isfinite(Vn) && isfinite(a))) {
         /* Newton diverged even on the finest substeps (inputs far outside
@@ -1174,8 +1188,9 @@ static void open_window(double *plan, double factor)
  * step with a large (L, V) estimate; the step the unit side's estimate asks
  * for (see vm_fast_advance); hmax / VM_IMPACT_F after an impact in a flight
  * regime. VM_FRESH_STEPS for a fresh state's first interval; after a window
- * or a fresh state the step grows back by halves. FES: also short enough
- * that f / f0.5 changes by at most VM_FES_DFENV in each step */
+ * or a fresh state the step grows back by halves. Steps short enough that U
+ * changes by at most VM_DU_STEP in each; FES: also that f / f0.5 changes by
+ * at most VM_FES_DFENV */
 static int plan_interval(const vm_model *m, double dt, double l0, double l1, double u0,
                          double u1, double f0, double f1, double hmax, double *plan)
 {
@@ -1211,6 +1226,15 @@ static int plan_interval(const vm_model *m, double dt, double l0, double l1, dou
         if (plan[10] > 1.0) hk = hmax / plan[10];
     }
     r = ceil(dt / hk - 1e-9);
+    /* at most VM_DU_STEP of activation in each step: recruitment and firing
+     * rates follow U, and a steep rise of U that recruits many units within
+     * one step leaves their filters off (38 Brown & Cheng units recruited by U
+     * 0 -> 0.79 within 0.5 ms in four steps: 2.0e-3 F0 at an impact 27 ms
+     * later; in 16 steps 7.6e-5) */
+    {
+        double ru = ceil(fabs(u1 - u0) / VM_DU_STEP - 1e-9);
+        if (ru > r) r = ru;
+    }
     if (m->strat == VM_S_FES && f1 != f0) {
         double ifmax = 0.0, rf;
         int i;
@@ -1242,27 +1266,58 @@ double vm_fast_advance(const vm_model *m, double dt, double lmt0, double lmt1,
                        double hmax, double *A, double *dA, double *C, double *dC,
                        double *Yw, double *P, double *plan)
 {
-    int ns = plan_interval(m, dt, lmt0, lmt1, u0, u1, f0, f1, hmax, plan), s;
-    double d;
+    int ns = plan_interval(m, dt, lmt0, lmt1, u0, u1, f0, f1, hmax, plan), s, slack;
+    double wb = 0.0, span = 1.0, taken = 0.0, d;   /* the steps' span: [wb, 1] of dt */
     for (s = 0; s < ns; s++) {
-        double w0 = (double)s / ns, w1 = (double)(s + 1) / ns, estu, tolu;
-        double est = fast_step(m, dt / ns, lmt0 + w0 * (lmt1 - lmt0),
-                               lmt0 + w1 * (lmt1 - lmt0), u0 + w0 * (u1 - u0),
-                               u0 + w1 * (u1 - u0), f0 + w0 * (f1 - f0),
-                               f0 + w1 * (f1 - f0), y, A, dA, C, dC, Yw, P, plan, &estu);
+        double w0, w1, h, est, estu, tolu;
+        if (span == 1.0) {
+            w0 = (double)s / ns;
+            w1 = (double)(s + 1) / ns;
+            h = dt / ns;
+        } else {
+            w0 = wb + span * s / ns;
+            w1 = s + 1 == ns ? 1.0 : wb + span * (s + 1) / ns;
+            h = (w1 - w0) * dt;
+        }
+        est = fast_step(m, h, lmt0 + w0 * (lmt1 - lmt0), lmt0 + w1 * (lmt1 - lmt0),
+                        u0 + w0 * (u1 - u0), u0 + w1 * (u1 - u0), f0 + w0 * (f1 - f0),
+                        f0 + w1 * (f1 - f0), y, A, dA, C, dC, Yw, P, plan, &estu, &slack);
+        taken += 1.0;
         /* fast (L, V) dynamics (an impact on a taut tendon, ringing): the next
          * intervals refined as after a velocity jump */
         if (est > VM_EST_REFINE) {
             if (plan[8] > 0.0) plan[9] = VM_REFINE_T;
             else open_window(plan, VM_REFINE_F);
         }
-        /* the unit side's estimate over its tolerance (that of the (L, V)
-         * solve, tighter in a flight regime): the next intervals at the step
-         * that brings it there, at most hmax / VM_IMPACT_F */
+        /* the unit side's estimate against its tolerance (that of the (L, V)
+         * solve, tighter in a flight regime). In a free flight (the tendon
+         * slack in this step) a force error's velocity error travels with the
+         * fascicle for up to VM_FLIGHT_HOLD and lands on the full stiffness
+         * at the impact: weighted VM_FLIGHT_UNIT_W times more (a 1.3 kg
+         * fascicle coasting 0.1 s between bounces on a tendon of 1 % of L0:
+         * 3.7e-3 F0 at the impact before) */
+        if (slack) estu *= VM_FLIGHT_UNIT_W;
         tolu = plan[8] > 0.0 ? VM_LV_TOL_SLACK : VM_LV_TOL;
         if (estu > tolu) {
-            double need = hmax * ns / dt * pow(estu / tolu, VM_UNIT_POW);
+            /* over it: the next intervals at the step that brings it there, at
+             * most hmax / VM_IMPACT_F */
+            double need = hmax / h * pow(estu / tolu, VM_UNIT_POW);
             open_window(plan, need < VM_IMPACT_F ? need : VM_IMPACT_F);
+            /* and the rest of this interval too, at most hmax / VM_REPLAN_F,
+             * where that is VM_REPLAN_GAIN times finer than this step: the
+             * force changes fastest within an interval that steps an input
+             * (an FES frequency 0.3 -> 45 pps within one row: 1.5e-3 F0 at the
+             * impact 3 ms later) */
+            if (w1 < 1.0 && need * h > VM_REPLAN_GAIN * hmax) {
+                double r = ceil((1.0 - w1) * dt * (need < VM_REPLAN_F ? need : VM_REPLAN_F)
+                                / hmax - 1e-9);
+                if (r > ns - s - 1 && taken + r < VM_MAX_STEPS) {
+                    wb = w1;
+                    span = 1.0 - w1;
+                    ns = (int)r;
+                    s = -1;
+                }
+            }
         }
     }
     return vm_tendon(m->G, lmt1, y[0], &d);

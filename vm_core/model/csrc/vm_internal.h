@@ -55,6 +55,15 @@
                                 times VM_LV_KREL's stiffness */
 #define VM_IMPACT_F 32.0     /* a step with a large estimate in a flight regime (an
                                 impact) refines the next VM_REFINE_T at hmax / this */
+#define VM_REPLAN_GAIN 1.5   /* the unit-side estimate re-plans the rest of an input
+                                interval at the step it asks for when that is this
+                                much finer than the current one ... */
+#define VM_REPLAN_F 1024.0   /* ... at most hmax / this */
+#define VM_FLIGHT_UNIT_W (VM_FLIGHT_HOLD / (VM_LV_KREL * VM_LV_HORIZON))
+                             /* the unit-side estimate's weight in a free flight: the
+                                velocity error travels a flight's length, not
+                                VM_LV_HORIZON, and lands on the full stiffness */
+#define VM_DU_STEP 0.05      /* activation: at most this change in one internal step */
 #define VM_FRESH_STEPS 8.0   /* a fresh state's first input interval is taken in at
                                 least this many steps */
 #define VM_EST_REFINE 1e-3   /* F0: a step whose one-piece estimate exceeds this (a slack
