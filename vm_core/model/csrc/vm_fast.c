@@ -304,7 +304,7 @@ static void yield_along(const vm_model *m, double hh, double vb, double *Yw)
  * in series wait on each other) */
 VM_FORCE_INLINE void af_pass(double *U, int nu)
 {
-    int j;
+    ptrdiff_t j;
     for (j = 0; j < nu; j++)       /* ln x (kept in U[4j + 3]) */
         if (U[4 * j] > 0.0) U[4 * j + 3] = log(U[4 * j]);
     for (j = 0; j < nu; j++)       /* q = x^nf = exp(nf ln x) (U[4j + 2]) */
@@ -368,8 +368,9 @@ static void type_setup(const vm_model *m, int i, const pass_in *p, const double 
     }
 }
 
-#define VM_RUN 32     /* units advanced together (consecutive, of one fiber type) */
-enum { VM_U_REST, VM_U_PLAIN, VM_U_OTHER };
+/* a unit's class in advance_run: at rest, the general case (advance_unit), or
+ * the common one, recruited throughout the interval (on) or not (off) */
+enum { VM_C_REST, VM_C_OTHER, VM_C_OFF, VM_C_ON };
 
 /* One unit's (f_int, f_eff) over the interval in the general case: a FES
  * unit, a threshold crossing (advance_piece), a branch change within a piece
@@ -423,7 +424,11 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
                            int j0, int n, double *y, double *A, double *ilx, const int bc,
                            const int fes)
 {
-    const int nt = m->nt, base = 3 + nt + 4 * j0, off = VM_UNIT_OFF * nt + 4 * j0;
+    const int nt = m->nt;
+    /* the run's unit states and cache entries (pointers, and ptrdiff_t
+     * indices: int offsets were sign-extended at every access) */
+    double *const yu = y + (3 + nt + 4 * (ptrdiff_t)j0);
+    double *const Au = A + (VM_UNIT_OFF * nt + 4 * (ptrdiff_t)j0);
     const double *uthr = m->uthr + j0, *ukk = m->ukk + j0, *tp = tc->tp;
     const double ua = p->ua, uk = p->uk, ub = p->ub, tau1 = p->tau1, tau2 = p->tau2;
     const int two = tau1 > 0.0;
@@ -441,19 +446,22 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
     const double rel = near ? (tau2 - tau1) / tau1 : 0.0;
     double fi[VM_RUN], fe[VM_RUN], om[VM_RUN], afs[VM_RUN], T[VM_RUN];
     double x1[VM_RUN], x2[VM_RUN], a1[VM_RUN], a2[VM_RUN];
-    int cls[VM_RUN], r;
+    int cls[VM_RUN], nother = 0;     /* (the number of VM_C_OTHER) */
+    ptrdiff_t r;
     /* a. the class of each unit; for the common one its time constants, the
      * branch it starts on and the decay exponents tau/T */
     for (r = 0; r < n; r++) {
-        const int k = base + 4 * r, ku = off + 4 * r;
-        const double fint = y[k], feff = y[k + 1], thr = uthr[r];
+        const double *yk = yu + 4 * r, *Ak = Au + 4 * r;
+        const double fint = yk[0], feff = yk[1], thr = uthr[r];
         double af, Tt;
+        int on;
         fi[r] = fint;
         fe[r] = feff;
         if (fes) {
             om[r] = 1.0;
             afs[r] = 0.0;
-            cls[r] = VM_U_OTHER;
+            cls[r] = VM_C_OTHER;
+            nother++;
             continue;
         }
         if ((thr >= 1.0 || umax < thr) && fint == 0.0 && feff == 0.0) {
@@ -461,47 +469,62 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
             fi[r] = 0.0;
             fe[r] = 0.0;
             om[r] = 1.0;
-            cls[r] = VM_U_REST;
+            cls[r] = VM_C_REST;
             continue;
         }
         if (p->use_cache) {
             /* Af from the cache: linear in time and in L */
-            double rate = A[ku + 3] * p->tx;
-            af = A[ku] + rate;
-            om[r] = A[ku + 1] - rate;
-            if (!bc) af += A[ku + 2] * p->dl;
+            double rate = Ak[3] * p->tx;
+            af = Ak[0] + rate;
+            om[r] = Ak[1] - rate;
+            if (!bc) af += Ak[2] * p->dl;
         } else {
-            af = unit_af(bc, feff, tc->hs ? y[k + 2] : 1.0, tc->Ya, bc ? y[k + 3] : 1.0, tp,
+            af = unit_af(bc, feff, tc->hs ? yk[2] : 1.0, tc->Ya, bc ? yk[3] : 1.0, tp,
                          tc->nf_t, tc->inv_t, &om[r]);
         }
         afs[r] = af;
         if (thr < 1.0 && umin < thr && thr <= umax) {
-            cls[r] = VM_U_OTHER;     /* a threshold crossing */
+            cls[r] = VM_C_OTHER;     /* a threshold crossing */
+            nother++;
             continue;
         }
         /* the time constant of the branch it starts on: rise (frozen over the
          * interval, at its middle) or fall */
+        on = uk >= thr && thr < 1.0;
         if (fint - feff >= 0.0)
-            Tt = (uk >= thr && thr < 1.0)
-                 ? tc->tfr + tc->tf2 * (tc->fmin + ukk[r] * (uk - thr)) : tc->tfr;
+            Tt = on ? tc->tfr + tc->tf2 * (tc->fmin + ukk[r] * (uk - thr)) : tc->tfr;
         else
             Tt = tc->tf3 + tc->tf4 * af;
         if (Tt < VM_TF_MIN) Tt = VM_TF_MIN;
         T[r] = Tt;
         x1[r] = tau1 / Tt;
-        x2[r] = same ? x1[r] : (near ? x1[r] + x1[r] * rel : tau2 / Tt);
-        cls[r] = VM_U_PLAIN;
+        if (!near) x2[r] = tau2 / Tt;     /* (else from x1 in b.) */
+        cls[r] = on ? VM_C_ON : VM_C_OFF;
     }
-    /* b. the decays exp(-tau/T) (none for FES: its units all go through d.) */
-    for (r = 0; !fes && r < n; r++) {
-        if (cls[r] != VM_U_PLAIN) continue;
-        a1[r] = two ? vm_exp(-x1[r]) : 1.0;
-        if (same) {
+    /* b. the decays exp(-tau/T) (none for FES: its units all go through d.),
+     * one loop for each case of the two pieces' lengths */
+    if (fes) {
+        /* (none) */
+    } else if (same) {
+        for (r = 0; r < n; r++) {
+            if (cls[r] < VM_C_OFF) continue;
+            a1[r] = vm_exp(-x1[r]);
             a2[r] = a1[r];
-        } else if (near) {
-            double d = x1[r] * rel;
+            x2[r] = x1[r];
+        }
+    } else if (near) {
+        for (r = 0; r < n; r++) {
+            double d;
+            if (cls[r] < VM_C_OFF) continue;
+            a1[r] = vm_exp(-x1[r]);
+            d = x1[r] * rel;
+            x2[r] = x1[r] + d;
             a2[r] = d == 0.0 ? a1[r] : a1[r] * (1.0 - d * (1.0 - 0.5 * d));
-        } else {
+        }
+    } else {
+        for (r = 0; r < n; r++) {
+            if (cls[r] < VM_C_OFF) continue;
+            a1[r] = two ? vm_exp(-x1[r]) : 1.0;
             a2[r] = vm_exp(-x2[r]);
         }
     }
@@ -512,46 +535,46 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
         const double thr = uthr[r], kk = ukk[r];
         double fir = fi[r], fer = fe[r];
         int rise, on;
-        if (cls[r] != VM_U_PLAIN) continue;
+        if (cls[r] < VM_C_OFF) continue;
         rise = fir - fer >= 0.0;
-        on = thr < 1.0 && uk >= thr;
+        on = cls[r] == VM_C_ON;
         if (two) {
             if (on)
                 cascade_a(&fir, &fer, tc->fmin + kk * (ua - thr), kk * p->su1, T[r], tau1,
                           x1[r], a1[r]);
             else
                 cascade_decay(&fir, &fer, x1[r], a1[r]);
-            if ((fir - fer >= 0.0) != rise) { cls[r] = VM_U_OTHER; continue; }
+            if ((fir - fer >= 0.0) != rise) { cls[r] = VM_C_OTHER; nother++; continue; }
         }
         if (on)
             cascade_a(&fir, &fer, tc->fmin + kk * (uk - thr), kk * p->su2, T[r], tau2, x2[r],
                       a2[r]);
         else
             cascade_decay(&fir, &fer, x2[r], a2[r]);
-        if ((fir - fer >= 0.0) != rise) { cls[r] = VM_U_OTHER; continue; }
+        if ((fir - fer >= 0.0) != rise) { cls[r] = VM_C_OTHER; nother++; continue; }
         fi[r] = fir;
         fe[r] = fer;
     }
     /* d. the others, from the state at the start */
-    for (r = 0; r < n; r++) {
-        const int k = base + 4 * r;
+    for (r = 0; nother > 0 && r < n; r++) {
+        const double *yk = yu + 4 * r;
         const double thr = uthr[r];
         double trs;
-        if (cls[r] != VM_U_OTHER) continue;
+        if (cls[r] != VM_C_OTHER) continue;
         /* the rise time constant frozen over the interval, at its middle (the
          * fall one from Af; FES: advance_unit's own) */
         trs = fes ? 0.0 : (uk >= thr && thr < 1.0)
               ? tc->tfr + tc->tf2 * (tc->fmin + ukk[r] * (uk - thr)) : tc->tfr;
-        advance_unit(m, p, tc, j0 + r, &fi[r], &fe[r], tc->hs ? y[k + 2] : 1.0,
-                     bc ? y[k + 3] : 1.0, trs, fes ? 0.0 : tc->tf3 + tc->tf4 * afs[r], &om[r]);
+        advance_unit(m, p, tc, j0 + (int)r, &fi[r], &fe[r], tc->hs ? yk[2] : 1.0,
+                     bc ? yk[3] : 1.0, trs, fes ? 0.0 : tc->tf3 + tc->tf4 * afs[r], &om[r]);
     }
     /* e. sag, effective length, the argument of the new Af */
     for (r = 0; r < n; r++) {
-        const int k = base + 4 * r, ku = off + 4 * r;
-        const double feff = y[k + 1], fer = fe[r];
-        double S = y[k + 2], Leff = 1.0, Su, fa;
-        y[k] = fi[r];
-        y[k + 1] = fer;
+        double *yk = yu + 4 * r, *Ak = Au + 4 * r;
+        const double feff = yk[1], fer = fe[r];
+        double S = yk[2], Leff = 1.0, Su, fa;
+        yk[0] = fi[r];
+        yk[1] = fer;
         /* sag (SPEC 4): the target switches where f_eff (FES: f / f0.5)
          * crosses 0.1, located within the interval (f_eff, f linear in it) */
         if (tc->hs) {
@@ -568,21 +591,21 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
             } else {
                 S = aSx + (S - aSx) * tc->eS;
             }
-            y[k + 2] = S;
+            yk[2] = S;
         }
         /* effective length (Brown & Cheng): Leff' = (L - Leff)^3/(TL (1 - Af)),
          * exact for frozen L and Af */
         if (bc) {
-            double e = p->L - y[k + 3], omr = om[r] > VM_U_OFF ? om[r] : VM_U_OFF;
+            double e = p->L - yk[3], omr = om[r] > VM_U_OFF ? om[r] : VM_U_OFF;
             /* L - e / sqrt(1 + e^2 eL/(1 - Af)), one division */
             Leff = p->L - e * sqrt(omr / (omr + e * e * tc->eL));
-            y[k + 3] = Leff;
+            yk[3] = Leff;
         }
         /* the argument of the new state's Af (Af itself in af_pass) */
         Su = tc->hs ? S : 1.0;
         fa = fes ? tc->fenv_n : fer;
         if (fa <= 0.0 || Su <= 0.0 || tc->Yn <= 0.0) {
-            A[ku] = 0.0;     /* Af = 0 and all its derivatives vanish */
+            Ak[0] = 0.0;     /* Af = 0 and all its derivatives vanish */
             if (bc) ilx[r] = 0.0;
             continue;
         }
@@ -593,11 +616,11 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
             double nfu = tp[VM_T_NF0] + tp[VM_T_NF1] * (iL - 1.0);
             ilx[r] = Leff > VM_LCLAMP_LO ? iL : 0.0;
             if (nfu < VM_NF_MIN) { nfu = VM_NF_MIN; ilx[r] = 0.0; }
-            A[ku] = tc->Yn * Su * fa / (tp[VM_T_AF] * nfu);
-            A[ku + 1] = nfu;
+            Ak[0] = tc->Yn * Su * fa / (tp[VM_T_AF] * nfu);
+            Ak[1] = nfu;
         } else {
-            A[ku] = tc->Yn * Su * fa * tc->inv_t;
-            A[ku + 1] = tc->nf_t;
+            Ak[0] = tc->Yn * Su * fa * tc->inv_t;
+            Ak[1] = tc->nf_t;
         }
     }
 }
@@ -610,8 +633,9 @@ VM_FORCE_INLINE void rates_run(const vm_model *m, const pass_in *p, const type_c
                          int n, const double *y, double *A, double *dA, double *C, double *dC,
                          const double *ilx, const int bc, const int fes, const int nc)
 {
-    const int nt = m->nt, i = m->ut[j0], base = 3 + nt + 4 * j0;
-    const int off = VM_UNIT_OFF * nt + 4 * j0;
+    const int nt = m->nt, i = m->ut[j0];
+    const double *const yu = y + (3 + nt + 4 * (ptrdiff_t)j0);
+    double *const Au = A + (VM_UNIT_OFF * nt + 4 * (ptrdiff_t)j0);
     const double *uthr = m->uthr + j0, *ukk = m->ukk + j0, *up = m->up + j0;
     const int hs = tc->hs, hy = tc->hy;
     const double ub = p->ub, dYn = tc->dY / tc->Yn, dnf_t = tc->dnf_t, iTS = tc->iTS;
@@ -621,18 +645,19 @@ VM_FORCE_INLINE void rates_run(const vm_model *m, const pass_in *p, const type_c
     /* the sums in locals (added to in A, each unit would wait on the store of
      * the one before) */
     double sA = A[i], sdA = dA[i], sAt = A[nt + i], sC = C[i], sdC = dC[i], sCt = C[nt + i];
-    int r;
+    ptrdiff_t r;
     for (r = 0; r < n; r++) {
-        const int k = base + 4 * r, ku = off + 4 * r;
-        double qn = A[ku + 2], af, om, dq, aL, fint, feff, S, thr, Tf, dfe, dsy, daf, pj;
+        const double *yk = yu + 4 * r;
+        double *Ak = Au + 4 * r;
+        double qn = Ak[2], af, om, dq, aL, fint, feff, S, thr, Tf, dfe, dsy, daf, pj;
         if (qn == 0.0) continue;    /* no Af */
-        af = A[ku];
-        om = A[ku + 1];
+        af = Ak[0];
+        om = Ak[1];
         dq = om * qn;
-        aL = bc ? 0.0 : om * A[ku + 3] * dnf_t;
-        fint = y[k];
-        feff = y[k + 1];
-        S = y[k + 2];
+        aL = bc ? 0.0 : om * Ak[3] * dnf_t;
+        fint = yk[0];
+        feff = yk[1];
+        S = yk[2];
         thr = uthr[r];
         if (fint - feff >= 0.0) {
             if (fes) Tf = tc->tfr + tc->tf2 * tc->fenv_n;
@@ -669,9 +694,9 @@ VM_FORCE_INLINE void rates_run(const vm_model *m, const pass_in *p, const type_c
              * dAf/dnf = (1 - Af) x^nf (ln x - 1), Leff' = (L - Leff)^3/(TL (1 - Af)),
              * dnf/dLeff = -nf1/Leff^2 where nf follows Leff (ilx: advance_run);
              * (1 - Af) / max(1 - Af, VM_U_OFF) = 1 but within 1e-300 of Af = 1 */
-            const double iL = ilx[r], e = p->L - y[k + 3];
+            const double iL = ilx[r], e = p->L - yk[3];
             if (iL != 0.0)
-                daf -= A[ku + 3] * (nf1 * iL * iL) * e * e * e * tc->iTL
+                daf -= Ak[3] * (nf1 * iL * iL) * e * e * e * tc->iTL
                        * (om > VM_U_OFF ? 1.0 : om / VM_U_OFF);
         } else if (fes && p->f_rate != 0.0) {
             /* FES: Af through f / f0.5 (x linear in it): dAf/df = (1 - Af) nf x^nf / f */
@@ -679,8 +704,8 @@ VM_FORCE_INLINE void rates_run(const vm_model *m, const pass_in *p, const type_c
             daf += daf_f;
             dsy += daf_f;
         }
-        A[ku + 2] = aL;
-        A[ku + 3] = daf;
+        Ak[2] = aL;
+        Ak[3] = daf;
         if (nc && Ueff < thr) continue;
         pj = up[r];
         if (fes) {
@@ -719,15 +744,13 @@ VM_FORCE_INLINE void units_runs(const vm_model *m, const pass_in *p, double *y, 
                           double *dA, double *C, double *dC, const int bc, const int fes,
                           const int nc)
 {
-    const int nu = m->nu, off = VM_UNIT_OFF * m->nt, *ut = m->ut;
-    int j, j1;
-    for (j = 0; j < nu; j = j1) {
+    const int off = VM_UNIT_OFF * m->nt, *ut = m->ut, *run = m->run;
+    int k;
+    for (k = 0; k < m->nrun; k++) {
         type_consts tr;
         double ilx[VM_RUN];     /* Brown & Cheng: 1/Leff (advance_run -> rates_run) */
-        const int t = ut[j], jmax = nu - j < VM_RUN ? nu : j + VM_RUN;
-        j1 = j + 1;
-        while (j1 < jmax && ut[j1] == t) j1++;
-        type_setup(m, t, p, A, &tr);
+        const int j = run[k], j1 = run[k + 1];
+        type_setup(m, ut[j], p, A, &tr);
         advance_run(m, p, &tr, j, j1 - j, y, A, ilx, bc, fes);
         af_pass(A + off + 4 * j, j1 - j);
         rates_run(m, p, &tr, j, j1 - j, y, A, dA, C, dC, ilx, bc, fes, nc);
