@@ -564,6 +564,27 @@ def _passive_coast_force_floor():
                 activation=[], frequency=[])
 
 
+def test_ringing_before_a_lift_off_within_half_the_limit():
+    """Brown & Cheng at rest, an 8 g fascicle of 27 cm stretched at 4 L0/s:
+    it rings for 0.2 s on a tendon of 1.6 % of L0 held near its slack length,
+    then flies 24 ms when the stretch stops and lands on the tendon again.
+    The ringing's phase error at the lift-off becomes the flight's: 9.7e-4 F0
+    at the impact, the survey case with the least margin, while the (L, V)
+    tolerance ignored that a tendon near its slack length is one the fascicle
+    may leave (it now shrinks with the tendon's stiffness fraction)."""
+    c = Case(db=shipped.FELINE, types={"SS": (0.19453280801811654, 1), "F": (0.5180975424301876, 1),
+                                       "S": (0.28736964955169575, 1)},
+             mass=8.250308150586237, L0=26.908019193797347, tendon_ratio=0.01593759367224725,
+             lmax=1.6, Ur=0.7803967005093226, dt=0.0005, duration=0.33106986534174854,
+             length={"kind": "ramp", "start": 16.575301799140544, "end": 43.4631866822569,
+                     "speed": 107.63100045442164, "t_on": 0.05455328278637831},
+             activation=[], frequency=[])
+    t, fast, ref = run_both(c, "natural-discrete-bc")
+    assert slack_impact(ref)
+    err = np.abs(fast - ref)
+    assert float(np.max(err)) <= 0.5 * TOL, f"{np.max(err):.3g} F0 at t = {t[np.argmax(err)]:.4g} s"
+
+
 @pytest.mark.parametrize("make, strategy, impact", [
     (_heavy_coast_between_bounces, "natural-discrete", True),
     (_recruitment_sweep_within_a_row, "natural-discrete-bc", True),

@@ -1113,7 +1113,18 @@ static void lv_sdirk(const vm_model *m, double h, int nlv, double *Lp, double *V
  * the taut tendon */
 VM_INLINE double lv_error(const lv_err *e, int flight, double *tol)
 {
-    *tol = (flight || e->sg < VM_SLACK_SG) ? VM_LV_TOL_SLACK : VM_LV_TOL;
+    if (flight || e->sg < VM_SLACK_SG) {
+        *tol = VM_LV_TOL_SLACK;
+    } else {
+        /* on a tendon below its full stiffness (near its slack length, which
+         * the fascicle may leave: a lift-off) the tolerance shrinks with the
+         * stiffness fraction, down to the flight's: the ringing's errors
+         * start the flight and land on the full stiffness at its impact (a
+         * passive stretch ringing 0.2 s on a tendon of 1.6 % of L0, then a
+         * 24 ms flight: 9.75e-4 F0 at the impact, 3.5e-4 now) */
+        double t = VM_LV_TOL * (e->sg < 1.0 ? e->sg : 1.0);
+        *tol = t > VM_LV_TOL_SLACK ? t : VM_LV_TOL_SLACK;
+    }
     return e->vel > e->len ? e->vel : e->len;
 }
 
