@@ -140,6 +140,14 @@ typedef struct {
     double dnf_t, dY;         /* dnf_t/dL, dY/dt at the end */
 } type_consts;
 
+/* a natural strategy's rise time constant (SPEC 4) for the unit with
+ * threshold thr and envelope slope kk at activation u: Tf1 L^2 + Tf2 f_env,
+ * f_env = fmin + kk (u - thr) while recruited, else 0 */
+VM_INLINE double rise_T(const type_consts *tc, double kk, double u, double thr)
+{
+    return (u >= thr && thr < 1.0) ? tc->tfr + tc->tf2 * (tc->fmin + kk * (u - thr)) : tc->tfr;
+}
+
 /* what one unit pass advances the units over, the same for every unit */
 typedef struct {
     int bc, fes, nc, use_cache, same;     /* same: tau1 == tau2 */
@@ -465,10 +473,10 @@ VM_FORCE_INLINE void run_finish(const pass_in *p, const type_consts *tc, int n, 
             continue;
         }
         if (bc) {
-            /* nf at Leff (vm_type_nf's expression); *ilx: 1/Leff where nf
+            /* nf at Leff (as vm_type_nf, from 1/Leff); *ilx: 1/Leff where nf
              * follows Leff (not clamped, not floored; else 0), for rates_run */
             const double Lx = Leff > VM_LCLAMP_LO ? Leff : VM_LCLAMP_LO, iL = 1.0 / Lx;
-            double nfu = tp[VM_T_NF0] + tp[VM_T_NF1] * (iL - 1.0);
+            double nfu = vm_nf_law(tp, iL);
             ilx[r] = Leff > VM_LCLAMP_LO ? iL : 0.0;
             if (nfu < VM_NF_MIN) { nfu = VM_NF_MIN; ilx[r] = 0.0; }
             Ak[0] = tc->Yn * Su * fa / (tp[VM_T_AF] * nfu);
@@ -558,7 +566,7 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
          * interval, at its middle) or fall */
         on = uk >= thr && thr < 1.0;
         if (fint - feff >= 0.0)
-            Tt = on ? tc->tfr + tc->tf2 * (tc->fmin + ukk[r] * (uk - thr)) : tc->tfr;
+            Tt = rise_T(tc, ukk[r], uk, thr);
         else
             Tt = tc->tf3 + tc->tf4 * af;
         if (Tt < VM_TF_MIN) Tt = VM_TF_MIN;
@@ -629,8 +637,7 @@ VM_FORCE_INLINE void advance_run(const vm_model *m, const pass_in *p, const type
         if (cls[r] != VM_C_OTHER) continue;
         /* the rise time constant frozen over the interval, at its middle (the
          * fall one from Af; FES: advance_unit's own) */
-        trs = fes ? 0.0 : (uk >= thr && thr < 1.0)
-              ? tc->tfr + tc->tf2 * (tc->fmin + ukk[r] * (uk - thr)) : tc->tfr;
+        trs = fes ? 0.0 : rise_T(tc, ukk[r], uk, thr);
         advance_unit(m, p, tc, j0 + (int)r, &fi[r], &fe[r], tc->hs ? yk[2] : 1.0,
                      bc ? yk[3] : 1.0, trs, fes ? 0.0 : tc->tf3 + tc->tf4 * afs[r], &om[r]);
     }
@@ -676,8 +683,7 @@ VM_FORCE_INLINE void rates_run(const vm_model *m, const pass_in *p, const type_c
         thr = uthr[r];
         if (fint - feff >= 0.0) {
             if (fes) Tf = tc->tfr + tc->tf2 * tc->fenv_n;
-            else if (ub >= thr && thr < 1.0) Tf = tc->tfr + tc->tf2 * (tc->fmin + ukk[r] * (ub - thr));
-            else Tf = tc->tfr;     /* (no envelope) */
+            else Tf = rise_T(tc, ukk[r], ub, thr);
         } else if (fes) {
             Tf = Tfes;
         } else {

@@ -291,10 +291,16 @@ VM_INLINE double vm_fv(const double *tp, double Lc, double dLc, double V,
     }
 }
 
+/* nf's law at 1/Lx, before the floor VM_NF_MIN */
+VM_INLINE double vm_nf_law(const double *tp, double iLx)
+{
+    return tp[VM_T_NF0] + tp[VM_T_NF1] * (iLx - 1.0);
+}
+
 /* nf = nf0 + nf1 (1/Lx - 1) (floored); *dn = dnf/dLx */
 VM_INLINE double vm_type_nf(const double *tp, double Lx, double *dn)
 {
-    double nf = tp[VM_T_NF0] + tp[VM_T_NF1] * (1.0 / Lx - 1.0);
+    double nf = vm_nf_law(tp, 1.0 / Lx);
     if (nf < VM_NF_MIN) { *dn = 0.0; return VM_NF_MIN; }
     *dn = -tp[VM_T_NF1] / (Lx * Lx);
     return nf;
