@@ -245,8 +245,8 @@ static void fl_update(const vm_model *m, double L, double Lc, double dLc, double
  * gets Y at the middle, dY/dt at the end and Y at the end. */
 VM_INLINE double yield_target(const double *tp, double V)
 {
-    double ev;
-    return vm_yield_target(tp, V, &ev);
+    /* (vm_yield_target with the kernel's exp) */
+    return vm_yield_target_ev(tp, vm_exp(-fabs(V) / tp[VM_T_VY]));
 }
 
 static void yield_prepare(const vm_model *m, double V, double tau1, double tau2,
@@ -258,8 +258,8 @@ static void yield_prepare(const vm_model *m, double V, double tau1, double tau2,
         const double *tp = m->TP + i * VM_NTP;
         if (tp[VM_T_HASYIELD] > 0.5) {
             double yo = y[3 + i], yt = yield_target(tp, V), iT = 1.0 / tp[VM_T_TY];
-            double ym = yt + (yo - yt) * exp(-0.5 * (tau2 - tau1) * iT);
-            double yn = yt + (yo - yt) * exp(-tau2 * iT);
+            double ym = yt + (yo - yt) * vm_exp(-0.5 * (tau2 - tau1) * iT);
+            double yn = yt + (yo - yt) * vm_exp(-tau2 * iT);
             A[2 * nt + i] = ym;
             A[3 * nt + i] = (yt - yn) * iT;     /* dY/dt at the new state */
             A[oyn + i] = yn;
@@ -285,7 +285,7 @@ static void yield_start(const vm_model *m, double hh, double V, const double *Y0
         Yw[i] = Y0[i];
         if (tp[VM_T_HASYIELD] > 0.5) {
             Yw[nt + i] = yield_target(tp, V);
-            Yw[2 * nt + i] = exp(-hh / tp[VM_T_TY]);
+            Yw[2 * nt + i] = vm_exp(-hh / tp[VM_T_TY]);
         }
     }
 }
@@ -812,7 +812,12 @@ static void units_pass(const vm_model *m, double tau1, double tau2, double L, do
     pass_in p;
 
     Lc = vm_clampL(L, &dLc);
-    for (i = 0; i < 2 * nt; i++) { A[i] = 0.0; dA[i] = 0.0; C[i] = 0.0; dC[i] = 0.0; }
+    for (i = 0; i < nt; i++) {
+        /* the sums of each type, zeroed in one loop (as four of 2 nt, gcc made
+         * them four calls of memset) */
+        A[i] = 0.0; A[nt + i] = 0.0; dA[i] = 0.0; dA[nt + i] = 0.0;
+        C[i] = 0.0; C[nt + i] = 0.0; dC[i] = 0.0; dC[nt + i] = 0.0;
+    }
     fl_update(m, L, Lc, dLc, A);
     yield_prepare(m, V, tau1, tau2, y, A);
     p.bc = strat == VM_S_BC;

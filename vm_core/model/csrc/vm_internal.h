@@ -319,12 +319,18 @@ VM_INLINE double vm_nc_denominator(double Ueff, const double *uthr, int nu, doub
     return D;
 }
 
-/* Yield's target (SPEC 4): Y' = (Yt - Y)/TY, Yt = 1 - cY (1 - exp(-|V|/VY));
- * *ev = exp(-|V|/VY) (for the Jacobian) */
+/* Yield's target (SPEC 4): Y' = (Yt - Y)/TY, Yt = 1 - cY (1 - exp(-|V|/VY)),
+ * from ev = exp(-|V|/VY) */
+VM_INLINE double vm_yield_target_ev(const double *tp, double ev)
+{
+    return 1.0 - tp[VM_T_CY] * (1.0 - ev);
+}
+
+/* ... from V; *ev = exp(-|V|/VY) (for the Jacobian) */
 VM_INLINE double vm_yield_target(const double *tp, double V, double *ev)
 {
     *ev = exp(-fabs(V) / tp[VM_T_VY]);
-    return 1.0 - tp[VM_T_CY] * (1.0 - *ev);
+    return vm_yield_target_ev(tp, *ev);
 }
 
 /* Natural strategies' frequency envelope of a unit (SPEC 3) */
