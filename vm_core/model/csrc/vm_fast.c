@@ -1148,20 +1148,27 @@ VM_INLINE double lv_error(const lv_err *e, int flight, double *tol)
  * step of U). Weighted as the (L, V) estimate's velocity part: the velocity
  * error KM x force x h it makes over a step, times VM_LV_HORIZON and a
  * fifth of the taut stiffness (what it becomes when a flight ends on the
- * tendon). */
+ * tendon). *jump: the signed change of the CE force at the step's start
+ * that the defects make (sum over the types, at the start's (L, V); FES:
+ * the FL FV part only). */
 static double unit_defect(const vm_model *m, double h, double dtm, double dl, const double *P,
-                          const double *A, double L, double V)
+                          const double *A, double L, double V, double *jump)
 {
     const int nt = m->nt, ofl = VM_UNIT_OFF * nt + 4 * m->nu, fes = m->strat == VM_S_FES;
     const double *G = m->G;
     double dLc, Lc = vm_clampL(L, &dLc), d2, fp2 = fes ? 0.0 : vm_pe2(G, L, &d2), e = 0.0;
+    double js = 0.0;
     int i;
     for (i = 0; i < nt; i++) {
         double fvL, fvV, fv = vm_fv(m->TP + i * VM_NTP, Lc, dLc, V, &fvL, &fvV);
         double D = A[i] - (P[i] + P[nt + i] * dtm + P[2 * nt + i] * dl);
-        double x = fabs(D * (fp2 + A[ofl + 2 * i] * fv));
+        double g = fp2 + A[ofl + 2 * i] * fv, x = fabs(D * g);
         if (x > e) e = x;
+        /* the coefficient's change at the step's start (0.5 h before the
+         * middle, where D is taken) */
+        js += (D - 0.5 * h * (A[nt + i] - P[nt + i])) * g;
     }
+    *jump = js;
     return e * VM_LV_KREL * G[VM_G_CT] * G[VM_G_L0] / G[VM_G_L0T] * VM_LV_HORIZON * G[VM_G_KM] * h;
 }
 
@@ -1182,7 +1189,7 @@ static double fast_step(const vm_model *m, double h, double lmt0, double lmt1, d
     const double Lprev = plan[3], dtm = plan[5] + 0.5 * h;
     const double uh = 0.5 * (u0 + u1), fh = 0.5 * (f0 + f1);
     const int fes = m->strat == VM_S_FES;
-    double Lref, Ln, Vn, a, est, est1, tol;
+    double Lref, Ln, Vn, a, a0, est, est1, tol;
     const int flight = plan[8] > 0.0;
     lv_err err;
     /* the last pass's coefficients, rates and L slopes (the unit-side estimate) */
@@ -1197,14 +1204,25 @@ static double fast_step(const vm_model *m, double h, double lmt0, double lmt1, d
                    plan[7], y, A, dA, C, dC, 1, plan[3], 0.5 * (t1 + 0.5 * h));
     }
     Lref = y[0];
-    *estu = staggered ? unit_defect(m, h, dtm, Lref - Lprev, P, A, y[0], y[1]) : 0.0;
+    a = plan[2];
+    *estu = 0.0;
+    if (staggered) {
+        /* the start's acceleration (the first stage's predictor, and what the
+         * velocity estimate compares the first stage with) came from the last
+         * step's force coefficients: moved by the change of those at the
+         * start (their update is not a kink of the force) */
+        double jump;
+        *estu = unit_defect(m, h, dtm, Lref - Lprev, P, A, y[0], y[1], &jump);
+        a -= m->G[VM_G_KM] * jump;
+    }
     memcpy(A + odl, dA, sizeof(double) * (size_t)nt);
     plan[3] = Lref;
     plan[4] = 1.0;
     plan[5] = 0.5 * h;
     plan[6] = uh;
     plan[7] = fh;
-    Ln = y[0]; Vn = y[1]; a = plan[2];
+    a0 = a;
+    Ln = y[0]; Vn = y[1];
     lv_sdirk(m, h, 1, &Ln, &Vn, &a, lmt0, lmt1, Lref, A, dA, C, dC, fes, y + 3, Yw, &err);
     est = lv_error(&err, flight, &tol);
     est1 = err.len;
@@ -1218,7 +1236,7 @@ static double fast_step(const vm_model *m, double h, double lmt0, double lmt1, d
             int nl = r < VM_LV_MAXSUB ? (int)r : VM_LV_MAXSUB;   /* (a NaN: the limit) */
             nlv = nl < 2 * nlv ? 2 * nlv : nl;
             if (nlv > VM_LV_MAXSUB) nlv = VM_LV_MAXSUB;
-            Ln = y[0]; Vn = y[1]; a = plan[2];
+            Ln = y[0]; Vn = y[1]; a = a0;
             lv_sdirk(m, h, nlv, &Ln, &Vn, &a, lmt0, lmt1, Lref, A, dA, C, dC, fes, y + 3, Yw,
                      &err);
             est = lv_error(&err, flight, &tol);
