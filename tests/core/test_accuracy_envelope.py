@@ -564,6 +564,24 @@ def _passive_coast_force_floor():
                 activation=[], frequency=[])
 
 
+def _fling_after_a_slack_rest():
+    """Brown & Cheng, an 11 g fascicle of 50 cm held at 0.6 L0 by its own
+    compressed passive force (the tendon of 1 % of L0 slack) while its units
+    rise at U 0.33, then jerked by a ramp at 2.3 L0/s: the taut tendon flings
+    it off at 3.5 L0/s and it lands 40 ms later. The fling returns a length
+    error from before it as a velocity error of the flight: 1.4e-8 L0 at the
+    jerk, 1.5e-3 F0 at the landing (the fifth survey, seed 68000). The
+    unit-side estimate in a free flight is now weighted VM_FLING_W = 10 times
+    more, and takes Fpe2 and FL FV by their magnitudes (here they cancel)."""
+    return Case(db=shipped.HUMAN, types={"S": (0.090891786887665, 31), "F": (0.4544070728987999, 8),
+                                         "SS": (0.45470114021353514, 6)},
+                mass=11.343811821129854, L0=50.0, tendon_ratio=0.01, lmax=1.4682555615766415,
+                Ur=0.43942767775470826, dt=0.001, duration=0.31202838055783166,
+                length={"kind": "ramp", "start": 30.5, "end": 67.60749233507724,
+                        "speed": 115.90568687319018, "t_on": 0.1104278756381204},
+                activation=[0.3333333333333333], frequency=[])
+
+
 def test_ringing_before_a_lift_off_within_half_the_limit():
     """Brown & Cheng at rest, an 8 g fascicle of 27 cm stretched at 4 L0/s:
     it rings for 0.2 s on a tendon of 1.6 % of L0 held near its slack length,
@@ -595,7 +613,8 @@ def test_ringing_before_a_lift_off_within_half_the_limit():
     (_fes_frequency_step_in_flight, "intramuscular-fes", True),
     (_fes_activation_and_frequency_drop, "intramuscular-fes", False),
     (_fes_frequency_switched_on, "intramuscular-fes", False),
-    (_passive_bounce, "natural-discrete-bc", True)])
+    (_passive_bounce, "natural-discrete-bc", True),
+    (_fling_after_a_slack_rest, "natural-discrete-bc", True)])
 def test_survey_cases_within_1e3_F0(make, strategy, impact):
     t, fast, ref = run_both(make(), strategy)
     assert slack_impact(ref) == impact

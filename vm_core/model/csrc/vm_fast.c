@@ -1162,7 +1162,7 @@ static double unit_defect(const vm_model *m, double h, double dtm, double dl, co
     for (i = 0; i < nt; i++) {
         double fvL, fvV, fv = vm_fv(m->TP + i * VM_NTP, Lc, dLc, V, &fvL, &fvV);
         double D = A[i] - (P[i] + P[nt + i] * dtm + P[2 * nt + i] * dl);
-        double g = fp2 + A[ofl + 2 * i] * fv, x = fabs(D * g);
+        double g = fp2 + A[ofl + 2 * i] * fv, x = fabs(D) * (fabs(fp2) + fabs(g - fp2));
         if (x > e) e = x;
         /* the coefficient's change at the step's start (0.5 h before the
          * middle, where D is taken) */

@@ -59,7 +59,13 @@
                                 interval at the step it asks for when that is this
                                 much finer than the current one ... */
 #define VM_REPLAN_F 1024.0   /* ... at most hmax / this */
-#define VM_FLIGHT_UNIT_W (VM_FLIGHT_HOLD / (VM_LV_KREL * VM_LV_HORIZON))
+#define VM_FLING_W 10.0      /* ... and this more: a length error that a free fascicle
+                                carries into an impact which throws it off the tendon
+                                again (a fling) comes back as a velocity error of the
+                                next flight, times its omega T (72 in the survey's case:
+                                1.4e-8 L0 before a fling -> 1.5e-3 F0 at the next
+                                impact 40 ms later) */
+#define VM_FLIGHT_UNIT_W (VM_FLING_W * VM_FLIGHT_HOLD / (VM_LV_KREL * VM_LV_HORIZON))
                              /* the unit-side estimate's weight in a free flight: the
                                 velocity error travels a flight's length, not
                                 VM_LV_HORIZON, and lands on the full stiffness */
