@@ -1143,9 +1143,11 @@ VM_INLINE double lv_error(const lv_err *e, int flight, double *tol)
  * The (L, V) solve takes each fiber type's force coefficient a_i linear in
  * time and in L over a step. Its defect: a_i of this pass against the last
  * pass's a_i + rate dt + dA/dL dL (P: those three per type), times the
- * type's Fpe2 + FL FV at the new (L, V): a force error that grows as the
- * step squared where the coefficients curve (a fresh rise, the fall after a
- * step of U). Weighted as the (L, V) estimate's velocity part: the velocity
+ * type's |Fpe2| + |FL FV| at the new (L, V): a force error that grows as
+ * the step squared where the coefficients curve (a fresh rise, the fall
+ * after a step of U). (By their magnitudes: a fascicle held short by its
+ * own compressed passive force has the two cancel, and the coefficients'
+ * errors make no force until it moves.) Weighted as the (L, V) estimate's velocity part: the velocity
  * error KM x force x h it makes over a step, times VM_LV_HORIZON and a
  * fifth of the taut stiffness (what it becomes when a flight ends on the
  * tendon). *jump: the signed change of the CE force at the step's start
