@@ -1147,10 +1147,10 @@ VM_INLINE double lv_error(const lv_err *e, int flight, double *tol)
  * the step squared where the coefficients curve (a fresh rise, the fall
  * after a step of U). (By their magnitudes: a fascicle held short by its
  * own compressed passive force has the two cancel, and the coefficients'
- * errors make no force until it moves.) Weighted as the (L, V) estimate's velocity part: the velocity
- * error KM x force x h it makes over a step, times VM_LV_HORIZON and a
- * fifth of the taut stiffness (what it becomes when a flight ends on the
- * tendon). *jump: the signed change of the CE force at the step's start
+ * errors make no force until it moves.) Weighted as the (L, V) estimate's
+ * velocity part: the velocity error KM x force x h it makes over a step,
+ * times VM_LV_HORIZON and a fifth of the taut stiffness (what it becomes
+ * when a flight ends on the tendon). *jump: the signed change of the CE force at the step's start
  * that the defects make (sum over the types, at the start's (L, V); FES:
  * the FL FV part only). */
 static double unit_defect(const vm_model *m, double h, double dtm, double dl, const double *P,
