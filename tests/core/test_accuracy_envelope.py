@@ -582,6 +582,51 @@ def _fling_after_a_slack_rest():
                 activation=[0.3333333333333333], frequency=[])
 
 
+def _jerk_after_a_slack_rest():
+    """Natural Continuous, a 0.1 g fascicle of 50 cm held short on a slack
+    tendon of 1 % of L0 under activation ramps, then jerked by a ramp at 3.7
+    L0/s: flung off the tendon, it lands again 0.19 s later. A length error
+    of 8e-9 L0 before the jerk was 1.8e-3 F0 at the landing (the sixth
+    survey, seed 71000, four variants; also on 2301cbb); the (L, V) solve is
+    now held to VM_LV_TOL_FLIGHT in a flight regime."""
+    return Case(db=shipped.HUMAN, types={"F": (0.261569931383572, 9), "S": (0.05216414447026234, 22),
+                                         "SS": (0.6862659241461658, 40)},
+                mass=0.1, L0=50.0, tendon_ratio=0.01, lmax=1.5, Ur=0.6225366282777711, dt=0.0005,
+                duration=0.4090711062238486,
+                length={"kind": "ramp", "start": 30.5, "end": 64.18724661559925,
+                        "speed": 183.9853606589324, "t_on": 0.17421026341529192},
+                activation=[0.5, (0.3032680240706806, 0.184824119626163, 0.27703731398983417),
+                            (5.960464477539063e-08, 0.184824119626163, 0.7646357100225516),
+                            (0.04757160302707497, 0.2244895149452967, 0.3816207237909889)],
+                frequency=[])
+
+
+@pytest.mark.xfail(strict=True, reason="known gap (issue 9): a step of U, then a fling")
+def test_fling_after_a_step_down_of_activation():
+    """Natural Discrete, a 24 g fascicle of 30 cm on a taut tendon of 1 % of
+    L0: U steps down 0.87 -> 0.28 within one 0.5 ms row, and 51 ms later a
+    ramp at 3.7 L0/s flings the fascicle off the tendon. The units' force
+    error in the 2.5 ms after the step (7e-7 F0, far below any tolerance)
+    comes back as 1.9e-3 F0 at the landing (the sixth survey, seed 71000;
+    also on 2301cbb). A step of hmax/32 in those 2.5 ms brings it to 5.7e-4;
+    no rule of the step control asks for that yet. Strict: this fails once
+    the fast mode is within the limit here."""
+    c = Case(db=shipped.HUMAN, types={"F": (0.46802034845185686, 1), "SS": (0.30378618277767183, 39),
+                                      "S": (0.2281934687704712, 27)},
+             mass=24.22001775922718, L0=29.757242766385815, tendon_ratio=0.01,
+             lmax=1.2588234390943476, Ur=0.4232938363422769, dt=0.0005,
+             duration=0.4470403643000578,
+             length={"kind": "ramp", "start": 20.78281970347705, "end": 23.637660421931656,
+                     "speed": 109.86645459872729, "t_on": 0.22065468568303137},
+             activation=[1.0, (0.16941230101597676, 0.0, 0.27887544903458666),
+                         (0.017, 0.0, 0.8679983031668115)],
+             frequency=[])
+    t, fast, ref = run_both(c, "natural-discrete")
+    assert slack_impact(ref)
+    err = np.abs(fast - ref)
+    assert float(np.max(err)) <= TOL, f"{np.max(err):.3g} F0 at t = {t[np.argmax(err)]:.4g} s"
+
+
 def test_ringing_before_a_lift_off_within_half_the_limit():
     """Brown & Cheng at rest, an 8 g fascicle of 27 cm stretched at 4 L0/s:
     it rings for 0.2 s on a tendon of 1.6 % of L0 held near its slack length,
@@ -614,7 +659,8 @@ def test_ringing_before_a_lift_off_within_half_the_limit():
     (_fes_activation_and_frequency_drop, "intramuscular-fes", False),
     (_fes_frequency_switched_on, "intramuscular-fes", False),
     (_passive_bounce, "natural-discrete-bc", True),
-    (_fling_after_a_slack_rest, "natural-discrete-bc", True)])
+    (_fling_after_a_slack_rest, "natural-discrete-bc", True),
+    (_jerk_after_a_slack_rest, "natural-continuous", True)])
 def test_survey_cases_within_1e3_F0(make, strategy, impact):
     t, fast, ref = run_both(make(), strategy)
     assert slack_impact(ref) == impact

@@ -1121,11 +1121,12 @@ static void lv_sdirk(const vm_model *m, double h, int nlv, double *Lp, double *V
  * VM_FLIGHT_HOLD s: a free flight of the fascicle, the impact that ends it,
  * the next flight) against the tighter tolerance of a flight: the error that
  * a flight collects over its many steps becomes force at once when it ends on
- * the taut tendon */
+ * the taut tendon, and an impact that flings the fascicle off again returns
+ * it amplified (VM_LV_TOL_FLIGHT) */
 VM_INLINE double lv_error(const lv_err *e, int flight, double *tol)
 {
     if (flight || e->sg < VM_SLACK_SG) {
-        *tol = VM_LV_TOL_SLACK;
+        *tol = VM_LV_TOL_FLIGHT;
     } else {
         /* on a tendon below its full stiffness (near its slack length, which
          * the fascicle may leave: a lift-off) the tolerance shrinks with the

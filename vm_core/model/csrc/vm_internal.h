@@ -46,6 +46,12 @@
                                 free flight of the fascicle collects over its many steps,
                                 and the velocity error it starts with, become force at
                                 once when the flight ends on the taut tendon (an impact) */
+#define VM_LV_TOL_FLIGHT 5e-6 /* F0: ... and the (L, V) solve's in the flight regime
+                                itself: an impact that flings the fascicle off the tendon
+                                again returns the length error it had before as a
+                                velocity error of the next flight (a 50 cm fascicle held
+                                short on a slack 1 % tendon, then jerked at 3.7 L0/s:
+                                8e-9 L0 before the jerk, 1.8e-3 F0 at the landing) */
 #define VM_SLACK_SG 0.01     /* the tendon is slack where its stiffness is below this
                                 fraction of the taut stiffness cT L0 / L0T */
 #define VM_FLIGHT_HOLD 0.1   /* s: a flight regime lasts this long after the tendon was
