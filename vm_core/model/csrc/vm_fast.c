@@ -1216,7 +1216,11 @@ static double fast_step(const vm_model *m, double h, double lmt0, double lmt1, d
          * start (their update is not a kink of the force) */
         double jump;
         *estu = unit_defect(m, h, dtm, Lref - Lprev, P, A, y[0], y[1], &jump);
-        a -= m->G[VM_G_KM] * jump;
+        /* (not where the change is too large for a linear correction: a
+         * very short fascicle's Fpe2 reaches -1e300, far outside SPEC 1.5's
+         * envelope, and a corrected predictor sent Newton to its limits at
+         * every step: 28 times the time) */
+        if (fabs(jump) < VM_A0_JUMP_MAX) a -= m->G[VM_G_KM] * jump;
     }
     memcpy(A + odl, dA, sizeof(double) * (size_t)nt);
     plan[3] = Lref;

@@ -52,6 +52,8 @@
                                 velocity error of the next flight (a 50 cm fascicle held
                                 short on a slack 1 % tendon, then jerked at 3.7 L0/s:
                                 8e-9 L0 before the jerk, 1.8e-3 F0 at the landing) */
+#define VM_A0_JUMP_MAX 1.0   /* F0: the start's acceleration is corrected for the units
+                                pass's change of the CE force up to this change */
 #define VM_SLACK_SG 0.01     /* the tendon is slack where its stiffness is below this
                                 fraction of the taut stiffness cT L0 / L0T */
 #define VM_FLIGHT_HOLD 0.1   /* s: a flight regime lasts this long after the tendon was
