@@ -1151,9 +1151,9 @@ VM_INLINE double lv_error(const lv_err *e, int flight, double *tol)
  * errors make no force until it moves.) Weighted as the (L, V) estimate's
  * velocity part: the velocity error KM x force x h it makes over a step,
  * times VM_LV_HORIZON and a fifth of the taut stiffness (what it becomes
- * when a flight ends on the tendon). *jump: the signed change of the CE force at the step's start
- * that the defects make (sum over the types, at the start's (L, V); FES:
- * the FL FV part only). */
+ * when a flight ends on the tendon). *jump: the signed change of the CE
+ * force at the step's start that the defects make (sum over the types, at
+ * the start's (L, V); FES: the FL FV part only). */
 static double unit_defect(const vm_model *m, double h, double dtm, double dl, const double *P,
                           const double *A, double L, double V, double *jump)
 {
@@ -1165,7 +1165,7 @@ static double unit_defect(const vm_model *m, double h, double dtm, double dl, co
     for (i = 0; i < nt; i++) {
         double fvL, fvV, fv = vm_fv(m->TP + i * VM_NTP, Lc, dLc, V, &fvL, &fvV);
         double D = A[i] - (P[i] + P[nt + i] * dtm + P[2 * nt + i] * dl);
-        double g = fp2 + A[ofl + 2 * i] * fv, x = fabs(D) * (fabs(fp2) + fabs(g - fp2));
+        double flfv = A[ofl + 2 * i] * fv, g = fp2 + flfv, x = fabs(D) * (fabs(fp2) + fabs(flfv));
         if (x > e) e = x;
         /* the coefficient's change at the step's start (0.5 h before the
          * middle, where D is taken) */

@@ -42,7 +42,9 @@
 #define VM_LV_TOL 2e-4       /* F0: (L, V) step error estimate above this -> substeps */
 #define VM_LV_MAXSUB 128     /* substep limit (the substeps are redone, more of them,
                                 while their own estimate stays above VM_LV_TOL) */
-#define VM_LV_TOL_SLACK 2e-5 /* F0: ... in a flight regime (see VM_SLACK_SG): the error a
+#define VM_LV_TOL_SLACK 2e-5 /* F0: the unit side's tolerance in a flight regime (see
+                                VM_SLACK_SG), and the floor of the (L, V) tolerance that
+                                shrinks with the tendon's stiffness (lv_error): the error a
                                 free flight of the fascicle collects over its many steps,
                                 and the velocity error it starts with, become force at
                                 once when the flight ends on the taut tendon (an impact) */
