@@ -601,27 +601,37 @@ def _jerk_after_a_slack_rest():
                 frequency=[])
 
 
-@pytest.mark.xfail(strict=True, reason="known gap (issue 9): a step of U, then a fling")
-def test_fling_after_a_step_down_of_activation():
+def _step_down_of_activation(level=0.27887544903458666):
     """Natural Discrete, a 24 g fascicle of 30 cm on a taut tendon of 1 % of
     L0: U steps down 0.87 -> 0.28 within one 0.5 ms row, and 51 ms later a
     ramp at 3.7 L0/s flings the fascicle off the tendon. The units' force
     error in the 2.5 ms after the step (7e-7 F0, far below any tolerance)
-    comes back as 1.9e-3 F0 at the landing (the sixth survey, seed 71000;
-    also on 2301cbb). A step of hmax/32 in those 2.5 ms brings it to 5.7e-4;
-    no rule of the step control asks for that yet. Strict: this fails once
-    the fast mode is within the limit here."""
-    c = Case(db=shipped.HUMAN, types={"F": (0.46802034845185686, 1), "SS": (0.30378618277767183, 39),
-                                      "S": (0.2281934687704712, 27)},
-             mass=24.22001775922718, L0=29.757242766385815, tendon_ratio=0.01,
-             lmax=1.2588234390943476, Ur=0.4232938363422769, dt=0.0005,
-             duration=0.4470403643000578,
-             length={"kind": "ramp", "start": 20.78281970347705, "end": 23.637660421931656,
-                     "speed": 109.86645459872729, "t_on": 0.22065468568303137},
-             activation=[1.0, (0.16941230101597676, 0.0, 0.27887544903458666),
-                         (0.017, 0.0, 0.8679983031668115)],
-             frequency=[])
-    t, fast, ref = run_both(c, "natural-discrete")
+    came back as 1.9e-3 F0 at the landing (the sixth survey, seed 71000; also
+    on 2301cbb). The step's row and the next 1 ms are now taken at hmax / 32
+    (VM_USTEP_F): 8.1e-4."""
+    return Case(db=shipped.HUMAN, types={"F": (0.46802034845185686, 1), "SS": (0.30378618277767183, 39),
+                                         "S": (0.2281934687704712, 27)},
+                mass=24.22001775922718, L0=29.757242766385815, tendon_ratio=0.01,
+                lmax=1.2588234390943476, Ur=0.4232938363422769, dt=0.0005,
+                duration=0.4470403643000578,
+                length={"kind": "ramp", "start": 20.78281970347705, "end": 23.637660421931656,
+                        "speed": 109.86645459872729, "t_on": 0.22065468568303137},
+                activation=[1.0, (0.16941230101597676, 0.0, level),
+                            (0.017, 0.0, 0.8679983031668115)],
+                frequency=[])
+
+
+@pytest.mark.xfail(strict=True, reason="known gap (issue 9): a relaxed fascicle rattling on a stiff tendon")
+def test_rattle_after_a_fling():
+    """_step_down_of_activation with U stepped down to 0: the relaxed
+    fascicle, flung off the tendon, rattles on it (about ten impacts of
+    under 0.5 ms each, up to 1 F0, within 60 ms) and each impact amplifies
+    the state error it meets: 6e-7 F0 and 8e-10 L0 before the ramp become
+    3.1e-3 F0. Finer steps do not bring it down steadily (1.0e-3 at
+    hmax / 4, 1.5e-3 at hmax / 16, 2.7e-4 at hmax / 256), and the reference
+    itself, at its rtol 1e-10, is 1.1e-4 F0 from one at rtol 1e-12. Strict:
+    this fails once the fast mode is within the limit here."""
+    t, fast, ref = run_both(_step_down_of_activation(level=0.0), "natural-discrete")
     assert slack_impact(ref)
     err = np.abs(fast - ref)
     assert float(np.max(err)) <= TOL, f"{np.max(err):.3g} F0 at t = {t[np.argmax(err)]:.4g} s"
@@ -660,7 +670,8 @@ def test_ringing_before_a_lift_off_within_half_the_limit():
     (_fes_frequency_switched_on, "intramuscular-fes", False),
     (_passive_bounce, "natural-discrete-bc", True),
     (_fling_after_a_slack_rest, "natural-discrete-bc", True),
-    (_jerk_after_a_slack_rest, "natural-continuous", True)])
+    (_jerk_after_a_slack_rest, "natural-continuous", True),
+    (_step_down_of_activation, "natural-discrete", True)])
 def test_survey_cases_within_1e3_F0(make, strategy, impact):
     t, fast, ref = run_both(make(), strategy)
     assert slack_impact(ref) == impact

@@ -1283,7 +1283,7 @@ static void open_window(double *plan, double factor)
  * force changes at once), after an FES frequency switched on or off, after a
  * step with a large (L, V) estimate; the step the unit side's estimate asks
  * for (see vm_fast_advance); hmax / VM_IMPACT_F after an impact in a flight
- * regime. VM_FRESH_STEPS for a fresh state's first interval; after a window
+ * regime; hmax / VM_USTEP_F over a step of U and VM_USTEP_T after it. VM_FRESH_STEPS for a fresh state's first interval; after a window
  * or a fresh state the step grows back by halves. Steps short enough that U
  * changes by at most VM_DU_STEP in each; FES: also that f / f0.5 changes by
  * at most VM_FES_DFENV */
@@ -1309,6 +1309,18 @@ static int plan_interval(const vm_model *m, double dt, double l0, double l1, dou
     if (plan[9] > 0.0) {
         hk = hmax / VM_IMPACT_F;
         plan[9] -= dt;
+    }
+    /* a step of U: the unit filters' splitting error there (L, V and the
+     * fall time constants frozen over each step while the rates change
+     * fastest) is far below any tolerance but a later fling amplifies it
+     * (Natural Discrete, U 0.87 -> 0.28 within one 0.5 ms row, a ramp at
+     * 3.7 L0/s 51 ms later: 1.9e-3 F0 at the landing at hmax / 8; at
+     * hmax / 16, 32, 64, 128 over the step's row and the next 1 ms:
+     * 1.3e-3, 8.1e-4, 6.3e-4, 5.9e-4; over the step's row alone 1.8e-3) */
+    if (fabs(u1 - u0) > VM_USTEP_DU) plan[13] = VM_USTEP_T + dt;
+    if (plan[13] > 1e-9 * VM_USTEP_T) {
+        if (hk > hmax / VM_USTEP_F) hk = hmax / VM_USTEP_F;
+        plan[13] -= dt;
     }
     if (hk < hmax) {
         plan[10] = hmax / hk;

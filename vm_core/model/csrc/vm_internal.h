@@ -98,6 +98,11 @@
                                 input interval (a step of U of this size in one row) ... */
 #define VM_REFINE_T 0.02     /* s: ... is followed by this long ... */
 #define VM_REFINE_F 8.0      /* ... at an internal step hmax / this (mass-tendon ringing) */
+#define VM_USTEP_DU 0.1     /* an input interval whose activation changes by more than
+                               this (a step of U: units recruited or derecruited, rates
+                               changing at once) ... */
+#define VM_USTEP_T 1e-3     /* s: ... and the next this long after it ... */
+#define VM_USTEP_F 32.0     /* ... at an internal step of at most hmax / this */
 #define VM_UNIT_POW (1.0 / 3.0)   /* the unit-side estimate scales as step^(1/this) (its
                                 coefficients' defect as step^2, times the step) */
 #define VM_FL_REUSE 1e-4     /* L0: FL taken linear while L moves less than this */
