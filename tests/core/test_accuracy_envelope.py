@@ -621,6 +621,33 @@ def _step_down_of_activation(level=0.27887544903458666):
                 frequency=[])
 
 
+def test_a_step_of_activation_is_refined_and_a_noisy_one_is_not():
+    """The step-of-U refinement (plan[13], the time it has left; vm_kernel.h)
+    opens on a step of U after a hold and runs for its row and the next
+    1 ms; a noisy U whose every row changes about as much as the last does
+    not open it (it would refine every row)."""
+    c = _step_down_of_activation()
+    m = build(c, "natural-discrete")
+    dt = 5e-4
+    t = np.arange(21) * dt
+    lmt = np.full_like(t, c.length["start"])
+
+    def run(u, state=None):
+        m.simulate(t[:len(u)], lmt[:len(u)], np.asarray(u, dtype=float), mode="fast", state=state)
+        return m.get_state()
+
+    hold = run([0.8] * 20)
+    assert hold["plan"][13] <= 0.0
+    stepped = run([0.8, 0.3], state=hold)
+    assert stepped["plan"][13] == pytest.approx(1e-3)
+    left = run([0.3, 0.3], state=stepped)
+    assert left["plan"][13] == pytest.approx(5e-4)
+    assert run([0.3, 0.3], state=left)["plan"][13] <= 0.0
+    # the first row of the noise is a step after the hold; the others are not
+    noisy = run([0.8 if k % 2 else 0.6 for k in range(21)], state=hold)
+    assert noisy["plan"][13] <= 0.0
+
+
 @pytest.mark.xfail(strict=True, reason="known gap (issue 9): a relaxed fascicle rattling on a stiff tendon")
 def test_rattle_after_a_fling():
     """_step_down_of_activation with U stepped down to 0: the relaxed

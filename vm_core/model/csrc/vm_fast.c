@@ -1316,8 +1316,14 @@ static int plan_interval(const vm_model *m, double dt, double l0, double l1, dou
      * (Natural Discrete, U 0.87 -> 0.28 within one 0.5 ms row, a ramp at
      * 3.7 L0/s 51 ms later: 1.9e-3 F0 at the landing at hmax / 8; at
      * hmax / 16, 32, 64, 128 over the step's row and the next 1 ms:
-     * 1.3e-3, 8.1e-4, 6.3e-4, 5.9e-4; over the step's row alone 1.8e-3) */
-    if (fabs(u1 - u0) > VM_USTEP_DU) plan[13] = VM_USTEP_T + dt;
+     * 1.3e-3, 8.1e-4, 6.3e-4, 5.9e-4; over the step's row alone 1.8e-3).
+     * Not where U changed nearly as much in the last interval: a noisy U
+     * (0.5 + 0.2 N(0, 1) at each 1 ms row, Natural Discrete, 0.6 s) took 2.9
+     * times as long as without this refinement when every such row was
+     * refined (a force error of 6e-7 F0 instead of 6e-6), 1.5 times now
+     * (4e-6) */
+    if (fabs(u1 - u0) > VM_USTEP_DU && fabs(u1 - u0) > VM_USTEP_REL * fabs(plan[11]) * dt)
+        plan[13] = VM_USTEP_T + dt;
     if (plan[13] > 1e-9 * VM_USTEP_T) {
         if (hk > hmax / VM_USTEP_F) hk = hmax / VM_USTEP_F;
         plan[13] -= dt;
