@@ -608,7 +608,7 @@ def _step_down_of_activation(level=0.27887544903458666):
     error in the 2.5 ms after the step (7e-7 F0, far below any tolerance)
     came back as 1.9e-3 F0 at the landing (the sixth survey, seed 71000; also
     on 2301cbb). The step's row and the next 1 ms are now taken at hmax / 32
-    (VM_USTEP_F): 8.1e-4."""
+    (VM_IMPACT_F): 8.1e-4."""
     return Case(db=shipped.HUMAN, types={"F": (0.46802034845185686, 1), "SS": (0.30378618277767183, 39),
                                          "S": (0.2281934687704712, 27)},
                 mass=24.22001775922718, L0=29.757242766385815, tendon_ratio=0.01,
@@ -622,10 +622,11 @@ def _step_down_of_activation(level=0.27887544903458666):
 
 
 def test_a_step_of_activation_is_refined_and_a_noisy_one_is_not():
-    """The step-of-U refinement (plan[13], the time it has left; vm_kernel.h)
-    opens on a step of U after a hold and runs for its row and the next
-    1 ms; a noisy U whose every row changes about as much as the last does
-    not open it (it would refine every row)."""
+    """The step-of-U refinement (the impact refinement's time left, plan[9];
+    vm_kernel.h) opens on a step of U after a hold and runs for its row and
+    the next 1 ms, its time left ending half a row from 0; a noisy U whose
+    every row changes about as much as the last does not open it (it would
+    refine every row)."""
     c = _step_down_of_activation()
     m = build(c, "natural-discrete")
     dt = 5e-4
@@ -637,15 +638,15 @@ def test_a_step_of_activation_is_refined_and_a_noisy_one_is_not():
         return m.get_state()
 
     hold = run([0.8] * 20)
-    assert hold["plan"][13] <= 0.0
+    assert hold["plan"][9] <= 0.0
     stepped = run([0.8, 0.3], state=hold)
-    assert stepped["plan"][13] == pytest.approx(1e-3)
+    assert stepped["plan"][9] == pytest.approx(1e-3 - 0.5 * dt)
     left = run([0.3, 0.3], state=stepped)
-    assert left["plan"][13] == pytest.approx(5e-4)
-    assert run([0.3, 0.3], state=left)["plan"][13] <= 0.0
+    assert left["plan"][9] == pytest.approx(5e-4 - 0.5 * dt)
+    assert run([0.3, 0.3], state=left)["plan"][9] <= 0.0
     # the first row of the noise is a step after the hold; the others are not
     noisy = run([0.8 if k % 2 else 0.6 for k in range(21)], state=hold)
-    assert noisy["plan"][13] <= 0.0
+    assert noisy["plan"][9] <= 0.0
 
 
 @pytest.mark.xfail(strict=True, reason="known gap (issue 9): a relaxed fascicle rattling on a stiff tendon")

@@ -1283,8 +1283,9 @@ static void open_window(double *plan, double factor)
  * force changes at once), after an FES frequency switched on or off, after a
  * step with a large (L, V) estimate; the step the unit side's estimate asks
  * for (see vm_fast_advance); hmax / VM_IMPACT_F after an impact in a flight
- * regime; hmax / VM_USTEP_F over a step of U and VM_USTEP_T after it. VM_FRESH_STEPS for a fresh state's first interval; after a window
- * or a fresh state the step grows back by halves. Steps short enough that U
+ * regime, and over a step of U and VM_USTEP_T after it. VM_FRESH_STEPS for
+ * a fresh state's first interval; after a window or a fresh state the step
+ * grows back by halves. Steps short enough that U
  * changes by at most VM_DU_STEP in each; FES: also that f / f0.5 changes by
  * at most VM_FES_DFENV */
 static int plan_interval(const vm_model *m, double dt, double l0, double l1, double u0,
@@ -1306,27 +1307,25 @@ static int plan_interval(const vm_model *m, double dt, double l0, double l1, dou
         rl -= dt;
         if (rl <= 0.0) plan[12] = 0.0;
     }
-    if (plan[9] > 0.0) {
-        hk = hmax / VM_IMPACT_F;
-        plan[9] -= dt;
-    }
     /* a step of U: the unit filters' splitting error there (L, V and the
      * fall time constants frozen over each step while the rates change
      * fastest) is far below any tolerance but a later fling amplifies it
      * (Natural Discrete, U 0.87 -> 0.28 within one 0.5 ms row, a ramp at
      * 3.7 L0/s 51 ms later: 1.9e-3 F0 at the landing at hmax / 8; at
      * hmax / 16, 32, 64, 128 over the step's row and the next 1 ms:
-     * 1.3e-3, 8.1e-4, 6.3e-4, 5.9e-4; over the step's row alone 1.8e-3).
-     * Not where U changed nearly as much in the last interval: a noisy U
-     * (0.5 + 0.2 N(0, 1) at each 1 ms row, Natural Discrete, 0.6 s) took 2.9
-     * times as long as without this refinement when every such row was
-     * refined (a force error of 6e-7 F0 instead of 6e-6), 1.5 times now
-     * (4e-6) */
-    if (fabs(u1 - u0) > VM_USTEP_DU && fabs(u1 - u0) > VM_USTEP_REL * fabs(plan[11]) * dt)
-        plan[13] = VM_USTEP_T + dt;
-    if (plan[13] > 1e-9 * VM_USTEP_T) {
-        if (hk > hmax / VM_USTEP_F) hk = hmax / VM_USTEP_F;
-        plan[13] -= dt;
+     * 1.3e-3, 8.1e-4, 6.3e-4, 5.9e-4; over the step's row alone 1.8e-3):
+     * the impact refinement over this interval and the next VM_USTEP_T (its
+     * time left ends half an interval from 0, clear of round-off). Not where
+     * U changed nearly as much in the last interval: a noisy U (0.5 + 0.2
+     * N(0, 1) at each 1 ms row, Natural Discrete, 0.6 s) took 2.9 times as
+     * long as without this refinement when every such row was refined (a
+     * force error of 6e-7 F0 instead of 6e-6), 1.5 times now (4e-6) */
+    if (fabs(u1 - u0) > VM_USTEP_DU && fabs(u1 - u0) > VM_USTEP_REL * fabs(plan[11]) * dt
+        && plan[9] < VM_USTEP_T + 0.5 * dt)
+        plan[9] = VM_USTEP_T + 0.5 * dt;
+    if (plan[9] > 0.0) {
+        hk = hmax / VM_IMPACT_F;
+        plan[9] -= dt;
     }
     if (hk < hmax) {
         plan[10] = hmax / hk;

@@ -104,8 +104,8 @@
 #define VM_USTEP_REL 4.0    /* ... and by more than this times the last interval's
                                change (a step, not one row of a noisy activation: a
                                noisy U would be refined at every row) ... */
-#define VM_USTEP_T 1e-3     /* s: ... and the next this long after it ... */
-#define VM_USTEP_F 32.0     /* ... at an internal step of at most hmax / this */
+#define VM_USTEP_T 1e-3     /* s: ... and the next this long after it are taken at
+                               hmax / VM_IMPACT_F */
 #define VM_UNIT_POW (1.0 / 3.0)   /* the unit-side estimate scales as step^(1/this) (its
                                 coefficients' defect as step^2, times the step) */
 #define VM_FL_REUSE 1e-4     /* L0: FL taken linear while L moves less than this */

@@ -30,8 +30,7 @@
 extern "C" {
 #endif
 
-#define VM_KERNEL_VERSION 3   /* bumped when the state layout changes (2: plan 13, cache +nt;
-                                 3: plan 14) */
+#define VM_KERNEL_VERSION 2   /* bumped when the state layout changes (2: plan 13, cache +nt) */
 
 /* ---- muscle constants: G[VM_NG] (vm_core.model.spec.ModelSpec.arrays) ---- */
 #define VM_G_L0    0   /* optimal fascicle length, cm */
@@ -110,11 +109,11 @@ extern "C" {
  *   [5] time from the unit filters to the end of the last step
  *   [6], [7] activation and frequency at the unit filters' time
  *   [8] flight regime time left (s; the tendon was slack within VM_FLIGHT_HOLD)
- *   [9] impact refinement time left (s)  [10] the last refinement's factor
- *   hmax / step (halved each input interval after a window)
+ *   [9] time left at hmax / VM_IMPACT_F (s; after an impact, over a step of U)
+ *   [10] the last refinement's factor hmax / step (halved each input interval
+ *   after a window)
  *   [11] activation slope of the last interval (1/s)
  *   [12] the refinement window's factor hmax / step (plan[1] > 0)
- *   [13] time left of the refinement after a step of U (s; see plan_interval)
  * All zeros = a fresh state (unit filters synchronous with L, V).
  *
  * ---- the Af cache / work array (double[vm_cache_size]) ----
@@ -126,7 +125,7 @@ extern "C" {
  *   (the force coefficients' L slope, for the unit-side error estimate).
  * Restoring y, plan and cache continues a run bit for bit.
  */
-#define VM_PLAN_SIZE 14
+#define VM_PLAN_SIZE 13
 
 /* ---- error codes ---- */
 #define VM_OK          0
