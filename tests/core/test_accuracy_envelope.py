@@ -608,7 +608,7 @@ def _step_down_of_activation(level=0.27887544903458666):
     error in the 2.5 ms after the step (7e-7 F0, far below any tolerance)
     came back as 1.9e-3 F0 at the landing (the sixth survey, seed 71000; also
     on 2301cbb). The step's row and the next 1 ms are now taken at hmax / 32
-    (VM_IMPACT_F): 8.1e-4."""
+    (VM_IMPACT_F): 8.1e-4; with the ringing regime too, 3.0e-5."""
     return Case(db=shipped.HUMAN, types={"F": (0.46802034845185686, 1), "SS": (0.30378618277767183, 39),
                                          "S": (0.2281934687704712, 27)},
                 mass=24.22001775922718, L0=29.757242766385815, tendon_ratio=0.01,
@@ -649,20 +649,48 @@ def test_a_step_of_activation_is_refined_and_a_noisy_one_is_not():
     assert noisy["plan"][9] <= 0.0
 
 
-@pytest.mark.xfail(strict=True, reason="known gap (issue 9): a relaxed fascicle rattling on a stiff tendon")
 def test_rattle_after_a_fling():
     """_step_down_of_activation with U stepped down to 0: the relaxed
     fascicle, flung off the tendon, rattles on it (about ten impacts of
     under 0.5 ms each, up to 1 F0, within 60 ms) and each impact amplifies
-    the state error it meets: 6e-7 F0 and 8e-10 L0 before the ramp become
-    3.1e-3 F0. Finer steps do not bring it down steadily (1.0e-3 at
-    hmax / 4, 1.5e-3 at hmax / 16, 2.7e-4 at hmax / 256), and the reference
-    itself, at its rtol 1e-10, is 1.1e-4 F0 from one at rtol 1e-12. Strict:
-    this fails once the fast mode is within the limit here."""
+    the state error it meets: 6e-7 F0 and 8e-10 L0 before the ramp became
+    3.1e-3 F0, and finer steps alone did not bring it down steadily (1.0e-3
+    at hmax / 4, 1.5e-3 at hmax / 16). The ringing regime (a Q factor above
+    VM_RING_Q = 3, in motion) now holds the velocity estimate 30 times
+    tighter and takes steps 6 times shorter: 2.8e-4."""
     t, fast, ref = run_both(_step_down_of_activation(level=0.0), "natural-discrete")
     assert slack_impact(ref)
     err = np.abs(fast - ref)
-    assert float(np.max(err)) <= TOL, f"{np.max(err):.3g} F0 at t = {t[np.argmax(err)]:.4g} s"
+    assert float(np.max(err)) <= 0.5 * TOL, f"{np.max(err):.3g} F0 at t = {t[np.argmax(err)]:.4g} s"
+
+
+def test_the_ringing_regime_opens_only_on_a_barely_damped_fascicle_in_motion():
+    """The ringing regime's time left (plan[13]; vm_kernel.h): the relaxed
+    fascicle on the stiff tendon of _step_down_of_activation, rattling after
+    the fling, is in it; the same muscle held still and relaxed is not
+    (nothing moves), nor is the Appendix E muscle (Q below 1: well damped)
+    under the bench's activation, so the regime costs those nothing."""
+    c = _step_down_of_activation(level=0.0)
+    m = build(c, "natural-discrete")
+    t, lmt, u, _ = inputs(c)
+
+    def regime(model, t, lmt, u, f=None):
+        model.reset(lmt[0], u[0], 0.0 if f is None else f[0])
+        left = []
+        for k in range(1, len(t)):
+            model.step(t[k] - t[k - 1], lmt[k], u[k], 0.0 if f is None else f[k])
+            left.append(model.get_state()["plan"][13])
+        return np.array(left)
+
+    flung = regime(m, t, lmt, u)
+    assert np.all(flung[t[1:] > c.length["t_on"]] > 0.0)
+    held = regime(m, t, np.full_like(lmt, lmt[0]), np.zeros_like(u))
+    assert np.all(held == 0.0)
+    from tests.core.model_fixtures import appendix_e_db
+    tb = np.arange(0.0, 1.0 + 1e-9, 1e-3)
+    ub = 0.5 - 0.5 * np.cos(2 * np.pi * 2 * tb)
+    bench = build_model(appendix_e_db(30), "AppE", recruitment="natural-discrete")
+    assert np.all(regime(bench, tb, np.full_like(tb, 0.16), ub) == 0.0)
 
 
 def test_ringing_before_a_lift_off_within_half_the_limit():

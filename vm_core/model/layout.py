@@ -67,4 +67,4 @@ S_ND = 1   # natural-discrete
 S_NC = 2   # natural-continuous
 S_FES = 3  # intramuscular-fes
 
-PLAN_SIZE = 13   # the fast scheme's bookkeeping (vm_kernel.h)
+PLAN_SIZE = 14   # the fast scheme's bookkeeping (vm_kernel.h)

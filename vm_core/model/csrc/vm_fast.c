@@ -1013,10 +1013,10 @@ static void lv_stage(const vm_model *m, double h, double gam, double L0s, double
                      double kL, double kV, double t_lmt, double tau, double Lg, double Vg,
                      double Lref, const double *A, const double *dA, const double *C,
                      const double *dC, int fes, double *Lo, double *Vo, double *ao,
-                     double *dfo)
+                     double *dfo, double *q2o)
 {
     const double KM = m->G[VM_G_KM], hg = h * gam;
-    double L = Lg, V = Vg, dfse = 0.0;
+    double L = Lg, V = Vg, dfse = 0.0, kq = 0.0, cq = 1.0;
     int it;
     for (it = 0; it < VM_NEWTON_MAXIT; it++) {
         double fL, fV, fse = lv_tendon(m, t_lmt, L, &dfse);
@@ -1030,6 +1030,8 @@ static void lv_stage(const vm_model *m, double h, double gam, double L0s, double
         double idet = 1.0 / (j11 * j22 - j12 * j21);
         double dL = (r1 * j22 - j12 * r2) * idet;
         double dV = (j11 * r2 - j21 * r1) * idet;
+        kq = KM * (fL - dfse);
+        cq = KM * fV;
         if (!(fabs(dL) <= 1e300 && fabs(dV) <= 1e300)) break;  /* an overflowed (NaN,
                                  inf) update is never taken: the results stay finite */
         L -= dL;
@@ -1042,6 +1044,8 @@ static void lv_stage(const vm_model *m, double h, double gam, double L0s, double
     *Vo = V;
     *ao = (V - V0s - kV) / hg;   /* the stage derivative from the stage equation */
     *dfo = dfse;
+    /* the (L, V) block's Q factor squared, K / c^2 (stiffness K, damping c) */
+    *q2o = kq <= 0.0 ? 0.0 : (cq > 0.0 ? kq / (cq * cq) : HUGE_VAL);
 }
 
 /* error estimates of one (L, V) solve (F0) */
@@ -1052,6 +1056,7 @@ typedef struct {
                        lv_sdirk): what a velocity error becomes once a free flight
                        (tendon slack) ends on the tendon again */
     double sg;      /* the least tendon stiffness seen, as a fraction of cT L0 / L0T */
+    double q2;      /* the largest Q factor squared of the (L, V) block seen */
 } lv_err;
 
 /* (L, V) over h by nlv SDIRK2 substeps from (*L, *V), *a the acceleration at
@@ -1066,7 +1071,7 @@ static void lv_sdirk(const vm_model *m, double h, int nlv, double *Lp, double *V
     const double kfull = m->G[VM_G_CT] * m->G[VM_G_L0] / m->G[VM_G_L0T];
     const double ktaut = VM_LV_KREL * kfull;
     const double kmin = ktaut > VM_LV_KMIN ? ktaut : VM_LV_KMIN;
-    double Ln = *Lp, Vn = *Vp, an = *ap, el = 0.0, ev = 0.0, kleast = HUGE_VAL;
+    double Ln = *Lp, Vn = *Vp, an = *ap, el = 0.0, ev = 0.0, kleast = HUGE_VAL, q2 = 0.0;
     int sub;
     yield_start(m, hh, Vn, Y0, Yw);
     for (sub = 0; sub < nlv; sub++) {
@@ -1074,13 +1079,15 @@ static void lv_sdirk(const vm_model *m, double h, int nlv, double *Lp, double *V
         double lb = lmt0 + (lmt1 - lmt0) * (sub + 1.0) / nlv;
         double ta = (sub + g) * hh - 0.5 * h;
         double tb = (sub + 1.0) * hh - 0.5 * h;
-        double L1, V1, a1, d1, L2, V2, a2, d2, kL, kV, e, f, f0, k;
+        double L1, V1, a1, d1, L2, V2, a2, d2, kL, kV, e, f, f0, k, qa, qb;
         lv_stage(m, hh, g, Ln, Vn, 0.0, 0.0, la, ta, Ln + hg * Vn, Vn + hg * an, Lref,
-                 A, dA, C, dC, fes, &L1, &V1, &a1, &d1);
+                 A, dA, C, dC, fes, &L1, &V1, &a1, &d1, &qa);
         kL = hh * (1.0 - g) * V1;
         kV = hh * (1.0 - g) * a1;
         lv_stage(m, hh, g, Ln, Vn, kL, kV, lb, tb, Ln + kL + hg * V1, Vn + kV + hg * a1,
-                 Lref, A, dA, C, dC, fes, &L2, &V2, &a2, &d2);
+                 Lref, A, dA, C, dC, fes, &L2, &V2, &a2, &d2, &qb);
+        if (qa > q2) q2 = qa;
+        if (qb > q2) q2 = qb;
         k = fabs(d1);
         if (fabs(d2) > k) k = fabs(d2);
         if (fabs(d1) < kleast) kleast = fabs(d1);
@@ -1112,6 +1119,7 @@ static void lv_sdirk(const vm_model *m, double h, int nlv, double *Lp, double *V
     err->len = el;
     err->vel = ev;
     err->sg = kleast / kfull;
+    err->q2 = q2;
 }
 
 /* The error that the substeps control and its tolerance: the larger of the
@@ -1122,8 +1130,10 @@ static void lv_sdirk(const vm_model *m, double h, int nlv, double *Lp, double *V
  * the next flight) against the tighter tolerance of a flight: the error that
  * a flight collects over its many steps becomes force at once when it ends on
  * the taut tendon, and an impact that flings the fascicle off again returns
- * it amplified (VM_LV_TOL_FLIGHT) */
-VM_INLINE double lv_error(const lv_err *e, int flight, double *tol)
+ * it amplified (VM_LV_TOL_FLIGHT). *xr: the same with the velocity part
+ * weighted VM_RING_VW times more, the estimate returned in the ringing
+ * regime (ring, see fast_step) */
+VM_INLINE double lv_error(const lv_err *e, int flight, int ring, double *tol, double *xr)
 {
     if (flight || e->sg < VM_SLACK_SG) {
         *tol = VM_LV_TOL_FLIGHT;
@@ -1137,6 +1147,8 @@ VM_INLINE double lv_error(const lv_err *e, int flight, double *tol)
         double t = VM_LV_TOL * (e->sg < 1.0 ? e->sg : 1.0);
         *tol = t > VM_LV_TOL_SLACK ? t : VM_LV_TOL_SLACK;
     }
+    *xr = e->vel * VM_RING_VW > e->len ? e->vel * VM_RING_VW : e->len;
+    if (ring) return *xr;
     return e->vel > e->len ? e->vel : e->len;
 }
 
@@ -1192,8 +1204,9 @@ static double fast_step(const vm_model *m, double h, double lmt0, double lmt1, d
     const double Lprev = plan[3], dtm = plan[5] + 0.5 * h;
     const double uh = 0.5 * (u0 + u1), fh = 0.5 * (f0 + f1);
     const int fes = m->strat == VM_S_FES;
-    double Lref, Ln, Vn, a, a0, est, est1, tol;
+    double Lref, Ln, Vn, a, a0, est, est1, tol, estr;
     const int flight = plan[8] > 0.0;
+    const int ring = plan[13] > 0.0;
     lv_err err;
     /* the last pass's coefficients, rates and L slopes (the unit-side estimate) */
     memcpy(P, A, sizeof(double) * (size_t)(2 * nt));
@@ -1231,8 +1244,22 @@ static double fast_step(const vm_model *m, double h, double lmt0, double lmt1, d
     a0 = a;
     Ln = y[0]; Vn = y[1];
     lv_sdirk(m, h, 1, &Ln, &Vn, &a, lmt0, lmt1, Lref, A, dA, C, dC, fes, y + 3, Yw, &err);
-    est = lv_error(&err, flight, &tol);
+    est = lv_error(&err, flight, ring, &tol, &estr);
     est1 = err.len;
+    /* the ringing regime: a stiff, barely damped (L, V) block (a relaxed
+     * fascicle on a stiff tendon: Q 5-60 on one of 1-2 % of L0, at most 0.85
+     * for the Appendix E muscle) in motion. A ringing that little damps
+     * keeps its phase error until a fling throws the fascicle off the
+     * tendon, and then each impact of its rattle amplifies it (U stepped
+     * down to 0, then a ramp at 3.7 L0/s: a state error of 6e-7 F0 and
+     * 8e-10 L0 before the ramp was 3.1e-3 F0 after ten impacts; finer steps
+     * alone or tighter tolerances alone did not converge to the limit).
+     * In the regime, for VM_RING_HOLD after its last such step: the velocity
+     * estimate weighted VM_RING_VW times more, and every internal step
+     * VM_RING_F times shorter (plan_interval): 2.8e-4 F0 there */
+    if (err.q2 > VM_RING_Q * VM_RING_Q && estr > tol)
+        plan[13] = VM_RING_HOLD;
+    else if (plan[13] > 0.0) plan[13] = plan[13] > h ? plan[13] - h : 0.0;
     {
         /* substeps while the estimate (of the substeps themselves: the stiffness
          * may change within the step, a slack tendon caught up) exceeds the
@@ -1246,7 +1273,7 @@ static double fast_step(const vm_model *m, double h, double lmt0, double lmt1, d
             Ln = y[0]; Vn = y[1]; a = a0;
             lv_sdirk(m, h, nlv, &Ln, &Vn, &a, lmt0, lmt1, Lref, A, dA, C, dC, fes, y + 3, Yw,
                      &err);
-            est = lv_error(&err, flight, &tol);
+            est = lv_error(&err, flight, ring, &tol, &estr);
         }
     }
     /* the flight regime's time left */
@@ -1285,7 +1312,8 @@ static void open_window(double *plan, double factor)
  * for (see vm_fast_advance); hmax / VM_IMPACT_F after an impact in a flight
  * regime, and over a step of U and VM_USTEP_T after it. VM_FRESH_STEPS for
  * a fresh state's first interval; after a window or a fresh state the step
- * grows back by halves. Steps short enough that U
+ * grows back by halves. In the ringing regime (plan[13], see fast_step)
+ * every step VM_RING_F times shorter. Steps short enough that U
  * changes by at most VM_DU_STEP in each; FES: also that f / f0.5 changes by
  * at most VM_FES_DFENV */
 static int plan_interval(const vm_model *m, double dt, double l0, double l1, double u0,
@@ -1327,6 +1355,7 @@ static int plan_interval(const vm_model *m, double dt, double l0, double l1, dou
         hk = hmax / VM_IMPACT_F;
         plan[9] -= dt;
     }
+    if (plan[13] > 0.0) hk /= VM_RING_F;
     if (hk < hmax) {
         plan[10] = hmax / hk;
     } else if (plan[10] > 1.0) {

@@ -106,6 +106,14 @@
                                noisy U would be refined at every row) ... */
 #define VM_USTEP_T 1e-3     /* s: ... and the next this long after it are taken at
                                hmax / VM_IMPACT_F */
+#define VM_RING_Q 3.0       /* the ringing regime: where the (L, V) block's Q factor
+                               sqrt(K) / c (stiffness K, damping c, per unit mass) is
+                               above this (a relaxed fascicle on a stiff tendon) ... */
+#define VM_RING_VW 30.0     /* ... and its velocity estimate, weighted this much more,
+                               exceeds the tolerance (the block is in motion) ... */
+#define VM_RING_HOLD 0.1    /* s: ... for this long after such a step: the velocity
+                               estimate weighted VM_RING_VW times more ... */
+#define VM_RING_F 6.0       /* ... and every internal step this many times shorter */
 #define VM_UNIT_POW (1.0 / 3.0)   /* the unit-side estimate scales as step^(1/this) (its
                                 coefficients' defect as step^2, times the step) */
 #define VM_FL_REUSE 1e-4     /* L0: FL taken linear while L moves less than this */

@@ -30,7 +30,8 @@
 extern "C" {
 #endif
 
-#define VM_KERNEL_VERSION 2   /* bumped when the state layout changes (2: plan 13, cache +nt) */
+#define VM_KERNEL_VERSION 3   /* bumped when the state layout changes (2: plan 13, cache +nt;
+                                 3: plan 14) */
 
 /* ---- muscle constants: G[VM_NG] (vm_core.model.spec.ModelSpec.arrays) ---- */
 #define VM_G_L0    0   /* optimal fascicle length, cm */
@@ -114,6 +115,8 @@ extern "C" {
  *   after a window)
  *   [11] activation slope of the last interval (1/s)
  *   [12] the refinement window's factor hmax / step (plan[1] > 0)
+ *   [13] ringing regime time left (s; VM_RING_HOLD after a step of a barely
+ *   damped (L, V) block in motion)
  * All zeros = a fresh state (unit filters synchronous with L, V).
  *
  * ---- the Af cache / work array (double[vm_cache_size]) ----
@@ -125,7 +128,7 @@ extern "C" {
  *   (the force coefficients' L slope, for the unit-side error estimate).
  * Restoring y, plan and cache continues a run bit for bit.
  */
-#define VM_PLAN_SIZE 13
+#define VM_PLAN_SIZE 14
 
 /* ---- error codes ---- */
 #define VM_OK          0
