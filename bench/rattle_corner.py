@@ -1,10 +1,11 @@
 """Fast vs reference mode in the corner of SPEC 1.5's accuracy envelope where
-the fast mode is known to miss 1e-3 F0 (issue 9): rattles.
+the fast mode missed 1e-3 F0 until the ringing regime (issue 9): rattles.
 
-Natural Discrete, L0 15-50 cm, tendon 1-2 % of L0, 5-100 g; U held at
-0.5-1, stepped down to 0-0.5 at 0.1-0.2 s, then a length ramp at 2-4 L0/s
-10-100 ms later flings the fascicle off the taut tendon and it rattles on
-it. The random surveys (accuracy_survey.py) seldom draw this corner.
+Natural Discrete (or --strategy), L0 15-50 cm, tendon 1-2 % of L0, 5-100 g;
+U held at 0.5-1, stepped down to 0-0.5 at 0.1-0.2 s, then a length ramp at
+2-4 L0/s 10-100 ms later flings the fascicle off the taut tendon and it
+rattles on it. The random surveys (accuracy_survey.py) seldom draw this
+corner.
 
 Example: python bench/rattle_corner.py --out /tmp/corner.jsonl -n 120 --seed 11
 (one line per example; the table at the end counts the impacts after the
@@ -62,25 +63,29 @@ def main(argv=None):
     p.add_argument("--out", required=True, help="JSONL file (appended to)")
     p.add_argument("-n", "--examples", type=int, default=120, help="examples (120)")
     p.add_argument("--seed", type=int, default=11, help="seed (11)")
+    p.add_argument("--strategy", default="natural-discrete", choices=T.STRATS,
+                   help="recruitment strategy (natural-discrete); FES at 30 pps")
     a = p.parse_args(argv)
     rng = np.random.default_rng(a.seed)
     rows = []
     with open(a.out, "a") as fh:
         for k in range(a.examples):
             case = draw(rng)
-            m = T.build(case, "natural-discrete")
+            m = T.build(case, a.strategy)
             t, lmt, u, _ = T.inputs(case)
+            fr = np.full_like(t, 30.0) if a.strategy == "intramuscular-fes" else None
             c0 = time.process_time()
-            fast = m.simulate(t, lmt, u, mode="fast").force_f0
+            fast = m.simulate(t, lmt, u, fr, mode="fast").force_f0
             c1 = time.process_time()
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always")
-                ref = m.simulate(t, lmt, u, mode="reference").force_f0
+                ref = m.simulate(t, lmt, u, fr, mode="reference").force_f0
             err = float(np.max(np.abs(fast - ref)))
             n = impacts(ref, t, case.length["t_on"])
             rows.append((err, n))
             fh.write(json.dumps(dict(case=repr(case), err=err, impacts=n, fast_cpu=c1 - c0,
                                      ref_cpu=time.process_time() - c1, seed=a.seed, seq=k,
+                                     strategy=a.strategy,
                                      warnings=[str(w.message) for w in caught])) + "\n")
             fh.flush()
             print(f"{k:4d}  err {err:.2e}  impacts after the ramp {n}", flush=True)
