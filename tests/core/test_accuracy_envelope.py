@@ -667,9 +667,10 @@ def test_rattle_after_a_fling():
 def test_the_ringing_regime_opens_only_on_a_barely_damped_fascicle_in_motion():
     """The ringing regime's time left (plan[13]; vm_kernel.h): the relaxed
     fascicle on the stiff tendon of _step_down_of_activation, rattling after
-    the fling, is in it; the same muscle held still and relaxed is not
-    (nothing moves), nor is the Appendix E muscle (Q below 1: well damped)
-    under the bench's activation, so the regime costs those nothing."""
+    the fling, is in it; the same muscle held still and relaxed at 1.1 L0
+    is not (its Q is as high, but nothing moves), nor is the Appendix E
+    muscle (Q below 1: well damped) under the bench's activation, so the
+    regime costs those nothing."""
     c = _step_down_of_activation(level=0.0)
     m = build(c, "natural-discrete")
     t, lmt, u, _ = inputs(c)
@@ -684,7 +685,9 @@ def test_the_ringing_regime_opens_only_on_a_barely_damped_fascicle_in_motion():
 
     flung = regime(m, t, lmt, u)
     assert np.all(flung[t[1:] > c.length["t_on"]] > 0.0)
-    held = regime(m, t, np.full_like(lmt, lmt[0]), np.zeros_like(u))
+    # relaxed at 1.1 L0, the tendon taut under the passive force: barely damped, but still
+    held_at = (1.1 + c.tendon_ratio) * c.L0 / 100.0
+    held = regime(m, t, np.full_like(lmt, held_at), np.zeros_like(u))
     assert np.all(held == 0.0)
     from tests.core.model_fixtures import appendix_e_db
     tb = np.arange(0.0, 1.0 + 1e-9, 1e-3)
