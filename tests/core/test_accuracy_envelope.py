@@ -29,6 +29,8 @@ from vm_core import shipped
 from vm_core.model import ModelError, build_model
 from vm_core.muscles import Muscle, MuscleDatabase, passive_force, tendon_length_at_force
 
+from tests.core.model_fixtures import appendix_e_db
+
 STRATS = ("natural-discrete-bc", "natural-discrete", "natural-continuous", "intramuscular-fes")
 TOL = 1e-3          # F0: SPEC 1.5
 V_MAX = 4.0         # L0/s: SPEC 1.5's length speed limit
@@ -689,7 +691,6 @@ def test_the_ringing_regime_opens_only_on_a_barely_damped_fascicle_in_motion():
     held_at = (1.1 + c.tendon_ratio) * c.L0 / 100.0
     held = regime(m, t, np.full_like(lmt, held_at), np.zeros_like(u))
     assert np.all(held == 0.0)
-    from tests.core.model_fixtures import appendix_e_db
     tb = np.arange(0.0, 1.0 + 1e-9, 1e-3)
     ub = 0.5 - 0.5 * np.cos(2 * np.pi * 2 * tb)
     bench = build_model(appendix_e_db(30), "AppE", recruitment="natural-discrete")

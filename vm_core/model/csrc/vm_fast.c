@@ -1016,10 +1016,10 @@ static void lv_stage(const vm_model *m, double h, double gam, double L0s, double
                      double *dfo, double *q2o)
 {
     const double KM = m->G[VM_G_KM], hg = h * gam;
-    double L = Lg, V = Vg, dfse = 0.0, kq = 0.0, cq = 1.0;
+    double L = Lg, V = Vg, dfse = 0.0, fL = 0.0, fV = 0.0, kq, cq;
     int it;
     for (it = 0; it < VM_NEWTON_MAXIT; it++) {
-        double fL, fV, fse = lv_tendon(m, t_lmt, L, &dfse);
+        double fse = lv_tendon(m, t_lmt, L, &dfse);
         double fce = lv_force(m, L, V, Lref, tau, A, dA, C, dC, fes, &fL, &fV);
         double fv_ = KM * (fse - fce);
         double r1 = L - L0s - kL - hg * V;
@@ -1030,8 +1030,6 @@ static void lv_stage(const vm_model *m, double h, double gam, double L0s, double
         double idet = 1.0 / (j11 * j22 - j12 * j21);
         double dL = (r1 * j22 - j12 * r2) * idet;
         double dV = (j11 * r2 - j21 * r1) * idet;
-        kq = KM * (fL - dfse);
-        cq = KM * fV;
         if (!(fabs(dL) <= 1e300 && fabs(dV) <= 1e300)) break;  /* an overflowed (NaN,
                                  inf) update is never taken: the results stay finite */
         L -= dL;
@@ -1044,7 +1042,10 @@ static void lv_stage(const vm_model *m, double h, double gam, double L0s, double
     *Vo = V;
     *ao = (V - V0s - kV) / hg;   /* the stage derivative from the stage equation */
     *dfo = dfse;
-    /* the (L, V) block's Q factor squared, K / c^2 (stiffness K, damping c) */
+    /* the (L, V) block's Q factor squared, K / c^2 (stiffness K, damping c,
+     * per unit mass), at the last Newton iterate */
+    kq = KM * (fL - dfse);
+    cq = KM * fV;
     *q2o = kq <= 0.0 ? 0.0 : (cq > 0.0 ? kq / (cq * cq) : HUGE_VAL);
 }
 
@@ -1130,10 +1131,9 @@ static void lv_sdirk(const vm_model *m, double h, int nlv, double *Lp, double *V
  * the next flight) against the tighter tolerance of a flight: the error that
  * a flight collects over its many steps becomes force at once when it ends on
  * the taut tendon, and an impact that flings the fascicle off again returns
- * it amplified (VM_LV_TOL_FLIGHT). *xr: the same with the velocity part
- * weighted VM_RING_VW times more, the estimate returned in the ringing
- * regime (ring, see fast_step) */
-VM_INLINE double lv_error(const lv_err *e, int flight, int ring, double *tol, double *xr)
+ * it amplified (VM_LV_TOL_FLIGHT). vw: the velocity part's weight
+ * (VM_RING_VW in the ringing regime, see fast_step; else 1) */
+VM_INLINE double lv_error(const lv_err *e, int flight, double vw, double *tol)
 {
     if (flight || e->sg < VM_SLACK_SG) {
         *tol = VM_LV_TOL_FLIGHT;
@@ -1147,9 +1147,7 @@ VM_INLINE double lv_error(const lv_err *e, int flight, int ring, double *tol, do
         double t = VM_LV_TOL * (e->sg < 1.0 ? e->sg : 1.0);
         *tol = t > VM_LV_TOL_SLACK ? t : VM_LV_TOL_SLACK;
     }
-    *xr = e->vel * VM_RING_VW > e->len ? e->vel * VM_RING_VW : e->len;
-    if (ring) return *xr;
-    return e->vel > e->len ? e->vel : e->len;
+    return e->vel * vw > e->len ? e->vel * vw : e->len;
 }
 
 /* ---- the unit side's error estimate (F0) ----
@@ -1204,9 +1202,9 @@ static double fast_step(const vm_model *m, double h, double lmt0, double lmt1, d
     const double Lprev = plan[3], dtm = plan[5] + 0.5 * h;
     const double uh = 0.5 * (u0 + u1), fh = 0.5 * (f0 + f1);
     const int fes = m->strat == VM_S_FES;
-    double Lref, Ln, Vn, a, a0, est, est1, tol, estr;
+    double Lref, Ln, Vn, a, a0, est, est1, tol;
     const int flight = plan[8] > 0.0;
-    const int ring = plan[13] > 0.0;
+    const double vw = plan[13] > 0.0 ? VM_RING_VW : 1.0;
     lv_err err;
     /* the last pass's coefficients, rates and L slopes (the unit-side estimate) */
     memcpy(P, A, sizeof(double) * (size_t)(2 * nt));
@@ -1244,7 +1242,7 @@ static double fast_step(const vm_model *m, double h, double lmt0, double lmt1, d
     a0 = a;
     Ln = y[0]; Vn = y[1];
     lv_sdirk(m, h, 1, &Ln, &Vn, &a, lmt0, lmt1, Lref, A, dA, C, dC, fes, y + 3, Yw, &err);
-    est = lv_error(&err, flight, ring, &tol, &estr);
+    est = lv_error(&err, flight, vw, &tol);
     est1 = err.len;
     /* the ringing regime: a stiff, barely damped (L, V) block (a relaxed
      * fascicle on a stiff tendon: Q 5-60 on one of 1-2 % of L0, at most 0.85
@@ -1257,7 +1255,8 @@ static double fast_step(const vm_model *m, double h, double lmt0, double lmt1, d
      * In the regime, for VM_RING_HOLD after its last such step: the velocity
      * estimate weighted VM_RING_VW times more, and every internal step
      * VM_RING_F times shorter (plan_interval): 2.8e-4 F0 there */
-    if (err.q2 > VM_RING_Q * VM_RING_Q && estr > tol)
+    if (err.q2 > VM_RING_Q * VM_RING_Q
+        && (err.vel * VM_RING_VW > tol || err.len > tol))
         plan[13] = VM_RING_HOLD;
     else if (plan[13] > 0.0) plan[13] = plan[13] > h ? plan[13] - h : 0.0;
     {
@@ -1273,7 +1272,7 @@ static double fast_step(const vm_model *m, double h, double lmt0, double lmt1, d
             Ln = y[0]; Vn = y[1]; a = a0;
             lv_sdirk(m, h, nlv, &Ln, &Vn, &a, lmt0, lmt1, Lref, A, dA, C, dC, fes, y + 3, Yw,
                      &err);
-            est = lv_error(&err, flight, ring, &tol, &estr);
+            est = lv_error(&err, flight, vw, &tol);
         }
     }
     /* the flight regime's time left */
